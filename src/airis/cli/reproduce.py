@@ -1,0 +1,63 @@
+"""Run every system's paper experiment on the shipped defaults and write one HTML
+report (paper value, our value, peer value, plots) plus results.json."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+def reproduce(
+    out: Annotated[Path, typer.Option(help="output folder")] = Path("airis-out"),
+    runs: Annotated[
+        str, typer.Option(help="placement runs, comma separated (default all ten)")
+    ] = "A1,A2,B1,B2,C1,C2,D1,D2,E1,E2",
+    step: Annotated[float, typer.Option(help="placement grid spacing [m]")] = 0.03,
+    executor: Annotated[str, typer.Option(help="local, ray or inprocess")] = "local",
+    address: Annotated[str | None, typer.Option(help="Ray address")] = None,
+    workers: Annotated[int | None, typer.Option(help="local worker processes")] = None,
+    json_: Annotated[bool, typer.Option("--json", help="print the JSON summary")] = False,
+) -> None:
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    from airis.core.executor import make_executor
+    from airis.core.report import Report
+    from airis.core.results import dumps, write_json
+    from airis.errors import InputError
+    from airis.placement.reproduce import add_to_report, run_placement_experiment
+    from airis.placement.scenarios import RUNS
+
+    chosen = tuple(r.strip().upper() for r in runs.split(",") if r.strip())
+    bad = [r for r in chosen if r not in RUNS]
+    if bad:
+        raise InputError(f"--runs: unknown run(s) {bad}; choose from {', '.join(RUNS)}")
+    err = Console(stderr=True)
+    with (
+        make_executor(executor, workers=workers, address=address) as ex,
+        Progress(
+            "[progress.description]{task.description}",
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=err,
+            transient=True,
+            disable=json_,
+        ) as prog,
+    ):
+        task = prog.add_task("placement", total=None)
+
+        def cb(run: str, done: int, total: int) -> None:
+            prog.update(task, description=f"placement {run}", completed=done, total=total)
+
+        outcomes = run_placement_experiment(chosen, step=step, executor=ex, on_progress=cb)
+    report = Report("airis: reproduction of the book's experiments")
+    summary = {"placement": add_to_report(report, outcomes, out / "figures")}
+    write_json(out / "results.json", summary)
+    path = report.write(out / "report.html")
+    if json_:
+        typer.echo(dumps(summary))
+    else:
+        Console().print(f"report: {path}  results: {out / 'results.json'}")

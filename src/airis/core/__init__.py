@@ -1,0 +1,1 @@
+"""Shared core of airis: models, kinematics, collision, trajectories, executors, reports."""

@@ -1,0 +1,361 @@
+"""Evaluation of one candidate base location: IK, validity checks, dynamics, wear.
+
+For a base position p (base axes parallel to the world's) the evaluator
+
+1. rejects p at once when a wrist centre of the path is beyond the arm's reach bound
+   (a sound necessary condition for the UR geometry, see :func:`wrist_reach_bound`);
+2. solves the analytic UR IK for every sample (all 8 solutions, vectorized);
+3. follows every solution of the first sample along the path, always taking the
+   nearest solution (:func:`airis.core.ur_ik.track_branches`); a branch that must
+   jump more than ``continuity_factor · ω_lim · Δt`` in one step is discontinuous
+   (it passes a singularity) and is rejected as a velocity-limit violation;
+4. for each continuous branch: shifts joints by 2πk into the position limits,
+   differentiates q twice (:mod:`airis.core.differentiation`), checks |q̇| ≤ ω_lim,
+   computes τ by RNEA (gravity −9.81 m/s² along base z) and the wear score (Eqs. 4-8);
+5. checks the surviving branches for collision (robot-cell and self) in order of
+   increasing f_f and keeps the first collision-free one: the least-wear valid branch.
+
+The paper used CoppeliaSim's seeded pseudo-inverse IK, i.e. one branch per location;
+evaluating every continuous branch and keeping the least-wear one is our choice (the
+integrator would program the robot in that configuration).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Literal
+
+import numpy as np
+from airis.core.ur_ik import URKinematics, fit_to_limits, track_branches
+
+from airis.core.cell import Cell
+from airis.core.collision import CollisionChecker
+from airis.core.differentiation import velocity_acceleration
+from airis.core.executor import worker_cache
+from airis.core.robot import RobotModel, example_robot_urdf, load_urdf
+from airis.core.trajectory import PoseTrajectory
+from airis.placement.wear import JointRatings, WearScore, joint_work, wear_score
+
+logger = logging.getLogger(__name__)
+
+
+class Reason(StrEnum):
+    """Why a candidate is invalid, in the order the checks run (later = tighter)."""
+
+    REACH = "reach"
+    JOINT_LIMIT = "joint_limit"
+    VELOCITY_LIMIT = "velocity_limit"
+    COLLISION = "collision"
+
+
+REASON_TEXT = {
+    Reason.REACH: "reach",
+    Reason.JOINT_LIMIT: "joint limit",
+    Reason.VELOCITY_LIMIT: "velocity limit",
+    Reason.COLLISION: "collision",
+}
+
+
+@dataclass(frozen=True)
+class PlacementOptions:
+    """Options of the evaluation; the paper leaves all of these unstated.
+
+    Attributes:
+        velocity_limits: ``"ratings"`` checks |q̇| against the ratings' ω_m (Table 1 for
+            the UR3), ``"urdf"`` against the URDF's velocity limits.
+        continuity_factor: a branch step larger than this × ω_lim × Δt is a discontinuity.
+        self_collision: also check link-link collisions.
+        gravity: magnitude of gravity along −z of the base [m/s²].
+    """
+
+    velocity_limits: Literal["ratings", "urdf"] = "ratings"
+    continuity_factor: float = 2.0
+    self_collision: bool = True
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        if self.velocity_limits not in ("ratings", "urdf"):
+            raise ValueError("velocity_limits must be 'ratings' or 'urdf'")
+        if self.continuity_factor <= 1.0:
+            raise ValueError("continuity_factor must be > 1")
+
+
+@dataclass(frozen=True)
+class PlacementProblem:
+    """Everything a worker needs to evaluate candidates (picklable).
+
+    Attributes:
+        robot: robot name (``ur3``, ``ur5``, ``ur10``): the UR family of the analytic IK.
+        trajectory: T_world_tool0 over time.
+        cell: obstacles in the world frame.
+        ratings: τ_m, ω_m of Eq. 5.
+        options: evaluation options.
+        urdf: URDF path (default: example-robot-data's ``<robot>_robot.urdf``).
+        tool_frame: frame the trajectory prescribes.
+    """
+
+    robot: str
+    trajectory: PoseTrajectory
+    cell: Cell
+    ratings: JointRatings
+    options: PlacementOptions = field(default_factory=PlacementOptions)
+    urdf: str | None = None
+    tool_frame: str = "tool0"
+
+    def key(self) -> str:
+        """A stable hash identifying this problem (for per-worker caches)."""
+        h = hashlib.sha1()
+        h.update(repr((self.robot, self.urdf, self.tool_frame, self.options)).encode())
+        h.update(repr(self.cell.to_dict()).encode())
+        for a in (
+            self.trajectory.t,
+            self.trajectory.positions,
+            self.trajectory.quaternions,
+            self.ratings.torque,
+            self.ratings.velocity,
+        ):
+            h.update(np.ascontiguousarray(a).tobytes())
+        return h.hexdigest()
+
+    def urdf_path(self) -> str:
+        return self.urdf or str(example_robot_urdf(self.robot))
+
+
+@dataclass(frozen=True)
+class CandidateResult:
+    """Outcome for one base location.
+
+    Attributes:
+        base: base position in the world [m].
+        valid: whether some branch passes every check.
+        reason: the tightest check that failed (None when valid).
+        detail: a short human-readable explanation of the failure.
+        f_f: fitness (Eq. 8) of the least-wear valid branch (nan if invalid).
+        A: mean relative wear (Eq. 6).
+        sigma: std of relative wear (Eq. 7).
+        wear: w_j (Eq. 5) per joint.
+        work: W_j (Eq. 4) per joint [J].
+        q_start: joint vector at t = 0 of the chosen branch [rad].
+        branches: number of continuous IK branches followed.
+        valid_branches: number of branches within position and velocity limits (collision
+            is checked lazily, only until the least-wear collision-free one is found).
+        max_velocity_ratio: max_j,i |q̇_ij| / ω_lim,j on the chosen branch.
+        max_torque_ratio: max_j,i |τ_ij| / τ_m,j on the chosen branch (reported, not a check).
+        reach_fraction: fraction of samples with an IK solution (for penalties).
+    """
+
+    base: np.ndarray
+    valid: bool
+    reason: Reason | None = None
+    detail: str = ""
+    f_f: float = float("nan")
+    A: float = float("nan")
+    sigma: float = float("nan")
+    wear: np.ndarray = field(default_factory=lambda: np.full(6, np.nan))
+    work: np.ndarray = field(default_factory=lambda: np.full(6, np.nan))
+    q_start: np.ndarray = field(default_factory=lambda: np.full(6, np.nan))
+    branches: int = 0
+    valid_branches: int = 0
+    max_velocity_ratio: float = float("nan")
+    max_torque_ratio: float = float("nan")
+    reach_fraction: float = 0.0
+
+
+@dataclass(frozen=True)
+class JointTrace:
+    """Joint-space time series of a chosen branch (for plots like the paper's Fig. 8).
+
+    Attributes:
+        t: time [s]; q, qd, qdd: joint position [rad], velocity [rad/s], acceleration
+        [rad/s²]; tau: joint torque [N·m]; all (N, 6).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau: np.ndarray
+
+
+def wrist_reach_bound(kin: URKinematics) -> float:
+    """Upper bound on |o_5 − o_1| for a UR arm [m].
+
+    o_1 is the shoulder point (0, 0, d1) of the DH base, o_5 the wrist point (origin of
+    DH frame 5, at d6 behind the flange along its z axis). Joints 2-4 are parallel, so
+    o_5 − o_1 = (planar part of length ≤ |a2| + |a3| + d5) + d4 along the joint-2 axis.
+    """
+    return float(np.hypot(abs(kin.a2) + abs(kin.a3) + abs(kin.d5), abs(kin.d4)))
+
+
+class PlacementEvaluator:
+    """Evaluates base locations for one problem; build once per worker process."""
+
+    def __init__(self, problem: PlacementProblem):
+        self.problem = problem
+        urdf = problem.urdf_path()
+        self.robot: RobotModel = load_urdf(urdf, name=problem.robot, with_collision=False)
+        self.robot.set_gravity(np.array([0.0, 0.0, -problem.options.gravity]))
+        self.kin = URKinematics.from_robot(self.robot, problem.robot, tool_frame=problem.tool_frame)
+        self.checker = CollisionChecker.from_urdf(
+            urdf, problem.cell.obstacles, self_collision=problem.options.self_collision
+        )
+        traj = problem.trajectory
+        self.t = np.asarray(traj.t, dtype=float)
+        self.T_world_tool = traj.matrices()
+        ratings = problem.ratings
+        if problem.options.velocity_limits == "ratings":
+            self.omega_lim = np.asarray(ratings.velocity, dtype=float)
+        else:
+            self.omega_lim = self.robot.limits.velocity.copy()
+        self.lower = self.robot.limits.lower
+        self.upper = self.robot.limits.upper
+        dt_max = float(np.max(np.diff(self.t)))
+        self.max_step = problem.options.continuity_factor * self.omega_lim * dt_max
+        # Wrist points o_5 in the world, for the reach bound: T_world_dh5 = T_world_tool ·
+        # inv(T_flange_tool) · Tz(−d6).
+        T_world_flange = self.T_world_tool @ np.linalg.inv(self.kin.T_flange_tool)
+        o5_dh = T_world_flange[:, :3, 3] - self.kin.d6 * T_world_flange[:, :3, 2]
+        # o_1 in the base frame: T_base_dh · (0, 0, d1).
+        self.o1_base = (self.kin.T_base_dh @ np.array([0.0, 0.0, self.kin.d1, 1.0]))[:3]
+        self.o5_world = o5_dh
+        self.reach = wrist_reach_bound(self.kin) + 1e-9
+
+    # -- helpers ---------------------------------------------------------------------
+    def within_reach_bound(self, bases: np.ndarray) -> np.ndarray:
+        """Vectorized necessary reach test for many base positions (M, 3) → (M,) bool."""
+        bases = np.atleast_2d(bases)
+        shoulder = bases + self.o1_base
+        out = np.ones(len(bases), dtype=bool)
+        for k in range(0, len(bases), 256):
+            d = np.linalg.norm(self.o5_world[None, :, :] - shoulder[k : k + 256, None, :], axis=2)
+            out[k : k + 256] = d.max(axis=1) <= self.reach
+        return out
+
+    def _solve(self, base: np.ndarray) -> np.ndarray:
+        T = self.T_world_tool.copy()
+        T[:, :3, 3] -= base
+        return self.kin.ik(T)
+
+    # -- main ------------------------------------------------------------------------
+    def evaluate(self, base, *, trace: bool = False):
+        """Evaluate one base position (3,) [m]; returns CandidateResult (and JointTrace)."""
+        base = np.asarray(base, dtype=float).reshape(3)
+        res, tr = self._evaluate(base, trace)
+        return (res, tr) if trace else res
+
+    def _evaluate(self, base: np.ndarray, trace: bool):
+        fail = {"base": base, "valid": False}
+        inside = self.checker.base_inside(base)
+        if inside is not None:
+            return CandidateResult(
+                **fail, reason=Reason.COLLISION, detail=f"base inside obstacle {inside!r}"
+            ), None
+        if not self.within_reach_bound(base[None])[0]:
+            return CandidateResult(
+                **fail, reason=Reason.REACH, detail="path beyond the arm's reach"
+            ), None
+        sols = self._solve(base)
+        ok = ~np.isnan(sols[..., 0])
+        reachable = ok.any(axis=1)
+        reach_fraction = float(reachable.mean())
+        if not reachable.all():
+            i = int(np.argmin(reachable))
+            return CandidateResult(
+                **fail,
+                reason=Reason.REACH,
+                detail=f"no IK solution at t = {self.t[i]:.3f} s",
+                reach_fraction=reach_fraction,
+            ), None
+        bs = track_branches(sols, self.max_step)
+        # The tightest failure so far: (reason, detail, closeness) — for velocity the
+        # smallest overshoot wins, so the message names the nearest-to-valid branch.
+        worst, detail, v_best = Reason.REACH, "every IK branch breaks (singularity)", np.inf
+        if len(bs.broken):
+            worst = Reason.VELOCITY_LIMIT
+            detail = (
+                f"IK branch discontinuous at t = {self.t[int(min(bs.broken))]:.3f} s (singularity)"
+            )
+        candidates: list[tuple[WearScore, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+        for q_path in bs.branches:
+            fit = fit_to_limits(q_path, self.lower, self.upper)
+            if fit.q is None:
+                if worst == Reason.REACH:
+                    worst = Reason.JOINT_LIMIT
+                    detail = f"joint {fit.failed_joint + 1} cannot stay within its position limits"
+                continue
+            q = fit.q
+            qd, qdd = velocity_acceleration(self.t, q)
+            ratio = np.abs(qd) / self.omega_lim
+            vmax = float(ratio.max())
+            if vmax > 1.0 + 1e-9:
+                if worst != Reason.COLLISION and vmax < v_best:
+                    v_best = vmax
+                    j = int(np.argmax(ratio.max(axis=0)))
+                    worst = Reason.VELOCITY_LIMIT
+                    detail = (
+                        f"joint {j + 1} needs {vmax:.3f}x its velocity limit "
+                        f"({self.omega_lim[j]:.3f} rad/s)"
+                    )
+                continue
+            tau = self.robot.rnea_batch(q, qd, qdd)
+            score = wear_score(joint_work(tau, qd, self.t), self.problem.ratings)
+            candidates.append((score, q, qd, qdd, tau))
+        n_branches = len(bs.branches)
+        if not candidates:
+            return CandidateResult(
+                **fail,
+                reason=worst,
+                detail=detail,
+                branches=n_branches,
+                reach_fraction=reach_fraction,
+            ), None
+        # Collision last, lazily, in order of increasing f_f.
+        candidates.sort(key=lambda c: c[0].f_f)
+        chosen, hit = None, None
+        for c in candidates:
+            hit_c = self.checker.first_collision(c[1], base)
+            if hit_c is None:
+                chosen = c
+                break
+            hit = hit or hit_c
+        if chosen is None:
+            assert hit is not None
+            return CandidateResult(
+                **fail,
+                reason=Reason.COLLISION,
+                detail=f"{hit.first} hits {hit.second} at t = {self.t[hit.sample]:.3f} s",
+                branches=n_branches,
+                reach_fraction=reach_fraction,
+            ), None
+        score, q, qd, qdd, tau = chosen
+        result = CandidateResult(
+            base=base,
+            valid=True,
+            f_f=score.f_f,
+            A=score.A,
+            sigma=score.sigma,
+            wear=score.w,
+            work=score.w * self.problem.ratings.torque * self.problem.ratings.velocity,
+            q_start=q[0].copy(),
+            branches=n_branches,
+            valid_branches=len(candidates),
+            max_velocity_ratio=float((np.abs(qd) / self.omega_lim).max()),
+            max_torque_ratio=float((np.abs(tau) / self.problem.ratings.torque).max()),
+            reach_fraction=reach_fraction,
+        )
+        tr = JointTrace(self.t, q, qd, qdd, tau) if trace else None
+        return result, tr
+
+
+def evaluator_for(problem: PlacementProblem) -> PlacementEvaluator:
+    """The per-process cached evaluator of ``problem``."""
+    return worker_cache(("placement", problem.key()), lambda: PlacementEvaluator(problem))
+
+
+def evaluate_bases(problem: PlacementProblem, bases: np.ndarray) -> list[CandidateResult]:
+    """Evaluate many base positions (M, 3); a top-level function for executors."""
+    ev = evaluator_for(problem)
+    return [ev.evaluate(b) for b in np.atleast_2d(bases)]

@@ -1,0 +1,225 @@
+"""Reproduction of Kot et al.'s experiment (paper 12, Table 2 and Figs. 5-8).
+
+Runs the grid search on the ten shipped runs A1 ... E2, and CMA-ES beside it, and
+adds a section to the HTML report: our Table 2 next to the paper's, the f_f heatmaps
+(Fig. 6), the box plot (Fig. 5), best-vs-worst wear bars (Fig. 7) and the joint-3
+power traces (Fig. 8). The paper's trajectories are not published (ERRATA 12), so
+the numbers can agree only in kind: the report says where they fall outside the
+paper's ranges and why.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from airis.core.cell import default_cell
+from airis.core.executor import Executor
+from airis.core.report import Report
+from airis.placement.evaluate import PlacementProblem, evaluator_for
+from airis.placement.paper import PAPER_IMP_A, PAPER_IMP_W, PAPER_TABLE2
+from airis.placement.plot import plot_boxplot, plot_heatmap, plot_joint_trace, plot_wear_bars
+from airis.placement.scenarios import RUNS, run_trajectory
+from airis.placement.search import PlacementResult, cmaes_search, grid_search
+from airis.placement.wear import ratings_for
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class RunOutcome:
+    run: str
+    grid: PlacementResult
+    cmaes: PlacementResult | None
+    grid_s: float
+    cmaes_s: float
+
+
+def run_placement_experiment(
+    runs: tuple[str, ...] = RUNS,
+    *,
+    step: float = 0.03,
+    executor: Executor | None = None,
+    cmaes_budget_fraction: float = 0.1,
+    seed: int = 0,
+    on_progress: Callable[[str, int, int], None] | None = None,
+) -> list[RunOutcome]:
+    """Grid (and CMA-ES with ≤ the given fraction of the grid's evaluations) per run."""
+    out = []
+    for run in runs:
+        traj = run_trajectory(run)
+        problem = PlacementProblem("ur3", traj, default_cell(), ratings_for("ur3"))
+        t0 = time.perf_counter()
+
+        def cb(done: int, total: int, run: str = run) -> None:
+            if on_progress is not None:
+                on_progress(run, done, total)
+
+        grid = grid_search(problem, step=step, executor=executor, on_progress=cb)
+        t1 = time.perf_counter()
+        budget = max(40, int(cmaes_budget_fraction * grid.candidates))
+        cm = cmaes_search(problem, step=step, executor=executor, budget=budget, seed=seed)
+        t2 = time.perf_counter()
+        out.append(RunOutcome(run, grid, cm, t1 - t0, t2 - t1))
+        logger.info("%s: grid %.1f s, cmaes %.1f s", run, t1 - t0, t2 - t1)
+    return out
+
+
+def _within(v: float, lo: float, hi: float) -> bool:
+    return lo <= v <= hi
+
+
+def add_to_report(report: Report, outcomes: list[RunOutcome], figdir: Path) -> dict:
+    """Append the placement section to ``report``; returns the JSON summary."""
+    figdir.mkdir(parents=True, exist_ok=True)
+    report.heading("Robot placement for minimum joint wear (Kot et al., paper 12)")
+    report.paragraph(
+        "UR3 (example-robot-data ur3_robot.urdf), torques by Pinocchio RNEA, ratings of the "
+        "paper's Table 1, 3-D grid s = 0.03 m, every continuous analytic-IK branch evaluated "
+        "and the least-wear one kept. The paper's five paths exist only as a picture "
+        "(Fig. 3), so ours are new paths in the same spirit (lines, arcs, corners, dwells, "
+        "re-orientation): compare the kind of result, not the digits."
+    )
+    rows = []
+    summary: dict = {}
+    for o in outcomes:
+        d = o.grid.to_dict()
+        p = PAPER_TABLE2[o.run]
+        c = o.cmaes.to_dict() if o.cmaes else None
+        rows.append(
+            [
+                o.run,
+                p[0],
+                d["valid"],
+                p[1],
+                d["best"]["f_f"],
+                p[2],
+                d["worst"]["f_f"],
+                p[3],
+                d["average_f_f"],
+                p[4],
+                d["imp_W_B"],
+                p[5],
+                d["imp_A_B"],
+                c["best"]["f_f"] if c else float("nan"),
+                f"{c['candidates']}/{d['candidates']}" if c else "-",
+                o.grid_s,
+            ]
+        )
+        summary[o.run] = {
+            "paper": dict(
+                zip(["n", "f_f_B", "f_f_W", "f_f_A", "imp_W_B", "imp_A_B"], p, strict=True)
+            ),
+            "ours": d,
+            "cmaes": c,
+            "grid_seconds": o.grid_s,
+            "cmaes_seconds": o.cmaes_s,
+        }
+    report.table(
+        [
+            "run",
+            "n paper",
+            "n ours",
+            "f_f^B paper",
+            "f_f^B ours",
+            "f_f^W paper",
+            "f_f^W ours",
+            "f_f^A paper",
+            "f_f^A ours",
+            "imp_W^B paper %",
+            "imp_W^B ours %",
+            "imp_A^B paper %",
+            "imp_A^B ours %",
+            "f_f^B CMA-ES",
+            "CMA-ES evals/grid",
+            "grid time [s]",
+        ],
+        rows,
+        caption="Table 2: paper vs airis (grid) and airis CMA-ES",
+    )
+    imp_a = [s["ours"]["imp_A_B"] for s in summary.values()]
+    imp_w = [s["ours"]["imp_W_B"] for s in summary.values()]
+    out_a = [r for r, v in zip(summary, imp_a, strict=True) if not _within(v, *PAPER_IMP_A)]
+    out_w = [r for r, v in zip(summary, imp_w, strict=True) if not _within(v, *PAPER_IMP_W)]
+    msg = (
+        f"Our imp_A^B ranges {min(imp_a):.1f}-{max(imp_a):.1f} % (paper 22-53.1 %), "
+        f"imp_W^B {min(imp_w):.1f}-{max(imp_w):.1f} % (paper 51.0-80.3 %; the Discussion's "
+        "54 % contradicts Table 2, ERRATA 12). "
+    )
+    if out_a or out_w:
+        msg += (
+            f"Outside the paper's ranges: imp_A^B {', '.join(out_a) or 'none'}; imp_W^B "
+            f"{', '.join(out_w) or 'none'}. Why: the paper's trajectories are not published, "
+            "our grid keeps the least-wear IK branch at every location (the paper's seeded "
+            "pseudo-inverse IK followed one branch, which widens its spread of f_f), and "
+            "RNEA on the URDF's inertias differs from CoppeliaSim/Bullet's dynamics "
+            "(the paper measured real/simulated f_f = 0.745 ± 0.126)."
+        )
+    else:
+        msg += "All runs fall inside the paper's ranges."
+    report.paragraph(msg, note=True)
+    cm_ok = [
+        s["cmaes"]["best"]["f_f"] <= 1.01 * s["ours"]["best"]["f_f"]
+        for s in summary.values()
+        if s["cmaes"]
+    ]
+    report.paragraph(
+        f"CMA-ES reached the grid's best f_f within 1 % in {sum(cm_ok)}/{len(cm_ok)} runs, "
+        "with at most 10 % of the grid's evaluations."
+    )
+    results = {o.run: o.grid for o in outcomes}
+    report.image(plot_boxplot(results, figdir / "placement_boxplot.png"), "f_f box plot")
+    for o in outcomes:
+        traj = run_trajectory(o.run)
+        png = plot_heatmap(
+            o.grid,
+            figdir / f"placement_heatmap_{o.run}.png",
+            traj.positions,
+            title=f"{o.run}: f_f over valid base locations",
+        )
+        report.image(png, f"heatmap {o.run}")
+    for o in outcomes:
+        if o.run not in ("A1", "B1"):
+            continue
+        report.image(
+            plot_wear_bars(
+                o.grid, figdir / f"placement_wear_{o.run}.png", title=f"{o.run}: w_j best vs worst"
+            ),
+            f"wear {o.run}",
+        )
+        traj = run_trajectory(o.run)
+        problem = PlacementProblem("ur3", traj, default_cell(), ratings_for("ur3"))
+        ev = evaluator_for(problem)
+        _, tb = ev.evaluate(o.grid.best.base, trace=True)
+        _, tw = ev.evaluate(o.grid.worst.base, trace=True)
+        report.image(
+            plot_joint_trace(
+                tb,
+                tw,
+                figdir / f"placement_joint3_{o.run}.png",
+                title=f"{o.run}: joint 3, best vs worst",
+            ),
+            "joint 3",
+        )
+        summary[o.run]["mujoco_check"] = mujoco_crosscheck(problem, tb)
+    return summary
+
+
+def mujoco_crosscheck(problem: PlacementProblem, trace) -> dict | None:
+    """Max relative difference between our RNEA torques and MuJoCo's inverse dynamics on
+    the chosen branch (None if the ``validation`` extra is missing)."""
+    try:
+        from airis.core.validation import mujoco_inverse_dynamics
+    except ImportError:
+        return None
+    try:
+        tau_mj = mujoco_inverse_dynamics(problem.urdf_path(), trace.q, trace.qd, trace.qdd)
+    except ImportError:
+        return None
+    scale = np.maximum(1.0, np.abs(trace.tau))
+    return {"max_rel_diff": float(np.max(np.abs(tau_mj - trace.tau) / scale))}

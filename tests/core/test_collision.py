@@ -1,0 +1,95 @@
+"""Collision checking via coal against hand-built geometry facts."""
+
+import numpy as np
+import pytest
+
+from airis.core.cell import default_cell, load_cell
+from airis.core.collision import Box, CollisionChecker, Plane, table_box
+from airis.core.robot import example_robot_urdf
+from airis.errors import InputError
+
+
+@pytest.fixture(scope="module")
+def checker():
+    return CollisionChecker.from_urdf(example_robot_urdf("ur3"), [table_box()])
+
+
+def test_upright_arm_above_table_is_free(checker):
+    q = np.array([[0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0]])
+    assert not checker.in_collision(q, [0.0, 0.0, 0.0])[0]
+
+
+def test_arm_swung_into_table_collides(checker):
+    # shoulder lift +0.5 rad tilts the stretched arm below the base plane
+    q = np.array([[0.0, 0.5, 0.0, 0.0, 0.0, 0.0]])
+    hit = checker.first_collision(q, [0.0, 0.0, 0.0])
+    assert hit is not None and hit.second == "obstacle:table"
+    # ... but not when the base is high above the table
+    assert not checker.in_collision(q, [0.0, 0.0, 1.0])[0]
+
+
+def test_folded_elbow_self_collides_without_environment():
+    c = CollisionChecker.from_urdf(example_robot_urdf("ur3"), [], environment=False)
+    q = np.array([[0.0, -np.pi / 2, 3.0, 0.0, 0.0, 0.0]])
+    hit = c.first_collision(q, [0.0, 0.0, 2.0])
+    assert hit is not None and not hit.second.startswith("obstacle")
+
+
+def test_no_adjacent_pairs_and_mount_excluded(checker):
+    pairs = checker.pair_names
+    assert ("base_link_0", "shoulder_link_0") not in pairs
+    assert all(not (a.startswith("base_link") and b.startswith("obstacle")) for a, b in pairs)
+    assert checker.mount_link == "base_link"
+
+
+def test_batch_matches_single(checker):
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-np.pi, np.pi, (50, 6))
+    batch = checker.in_collision(q, [0.0, 0.0, 0.05])
+    single = [checker.in_collision(qi[None], [0.0, 0.0, 0.05])[0] for qi in q]
+    assert batch.tolist() == single
+    assert 0 < batch.sum() < 50
+
+
+def test_box_contains_and_base_inside(checker):
+    assert checker.base_inside([0, 0, -0.01]) == "table"
+    assert checker.base_inside([0, 0, 0.0]) is None
+    b = Box("b", [0, 0, 0], [1, 2, 3])
+    assert b.contains(np.array([[0.4, 0.9, 1.4], [0.6, 0, 0]])).tolist() == [True, False]
+    p = Plane("floor", [0, 0, 1], 0.0)
+    assert p.contains(np.array([[0, 0, -1], [0, 0, 1]])).tolist() == [True, False]
+
+
+def test_plane_obstacle_collides_like_the_table():
+    c = CollisionChecker.from_urdf(example_robot_urdf("ur3"), [Plane("floor", [0, 0, 1], 0.0)])
+    q = np.array([[0.0, 0.5, 0.0, 0.0, 0.0, 0.0], [0.0, -np.pi / 2, 0, -np.pi / 2, 0, 0]])
+    assert c.in_collision(q, [0, 0, 0]).tolist() == [True, False]
+
+
+def test_cell_yaml(tmp_path):
+    f = tmp_path / "cell.yaml"
+    f.write_text(
+        "boxes:\n  - {name: table, center: [0, 0, -0.05], size: [2, 2, 0.1]}\n"
+        "  - {name: post, center: [0.3, 0, 0.2], size: [0.05, 0.05, 0.4]}\n"
+    )
+    cell = load_cell(f)
+    assert [o.name for o in cell.obstacles] == ["table", "post"]
+    assert default_cell().obstacles[0].contains(np.array([[0, 0, -0.01]]))[0]
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("boxes: [{name: t, center: [0, 0], size: [1, 1, 1]}]", "boxes\\[0\\]"),
+        ("boxes: [{center: [0, 0, 0], size: [1, 1, 1]}]", "missing field"),
+        ("boxes: [{name: t, center: [0, 0, 0], size: [1, -1, 1]}]", "positive"),
+        ("walls: []", "unknown key"),
+        ("boxes: [", "invalid YAML"),
+    ],
+)
+def test_cell_yaml_errors(tmp_path, text, match):
+    f = tmp_path / "bad.yaml"
+    f.write_text(text)
+    with pytest.raises(InputError, match=match) as e:
+        load_cell(f)
+    assert "bad.yaml" in str(e.value)
