@@ -50,6 +50,9 @@ _register()
 
 def main() -> None:
     """Console-script entry point."""
+    from airis.core.executor import tune_malloc
+
+    tune_malloc()  # in-process evaluation benefits as much as the workers do
     app(prog_name="airis")
 
 

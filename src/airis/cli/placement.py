@@ -108,6 +108,7 @@ def placement(
                 TimeElapsedColumn(),
                 console=err,
                 transient=True,
+                disable=not err.is_terminal,
             ) as prog:
                 task = prog.add_task(f"{search.value} {traj.name}", total=None)
 

@@ -44,7 +44,7 @@ def reproduce(
             TimeElapsedColumn(),
             console=err,
             transient=True,
-            disable=json_,
+            disable=json_ or not err.is_terminal,
         ) as prog,
     ):
         task = prog.add_task("placement", total=None)

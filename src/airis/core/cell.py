@@ -11,7 +11,7 @@ Format (metres, world frame; the world origin is on the table top, z up)::
     meshes:                              # optional: STL/OBJ, path relative to the file
       - {name: part, file: part.stl, position: [0, 0, 0], scale: 1.0}
 
-The default cell is a 3 m × 3 m × 0.1 m table slab under z = 0.
+The default cell is a 3 m × 3 m table, 0.75 m high, whose top is the plane z = 0.
 """
 
 from __future__ import annotations

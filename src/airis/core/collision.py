@@ -29,6 +29,7 @@ import logging
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -152,14 +153,13 @@ class Mesh:
 Obstacle = Box | Plane | Mesh
 
 
-def table_box(top_z: float = 0.0, size: Sequence[float] = (3.0, 3.0, 0.1)) -> Box:
+def table_box(top_z: float = 0.0, size: Sequence[float] = (3.0, 3.0, 0.75)) -> Box:
     """A table slab whose top face is the plane z = ``top_z`` [m]."""
     size = np.asarray(size, dtype=float)
     return Box("table", center=[0.0, 0.0, top_z - size[2] / 2], size=size)
 
 
-@dataclass(frozen=True)
-class CollisionHit:
+class CollisionHit(NamedTuple):
     """The first colliding pair found in a batch.
 
     Attributes:

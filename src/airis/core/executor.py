@@ -64,6 +64,35 @@ _WORKER_CACHE: dict[Hashable, Any] = {}
 _WORKER_CACHE_LOCK = threading.RLock()
 
 
+#: glibc malloc thresholds set by :func:`tune_malloc` [bytes].
+MALLOC_THRESHOLD = 256 * 1024 * 1024
+
+
+def tune_malloc() -> bool:
+    """Keep freed memory in the process instead of returning it to the OS at once.
+
+    Sweeps allocate and free many mid-sized numpy temporaries (one candidate: a few
+    hundred kB each); glibc's default thresholds mmap/munmap and trim them every time,
+    which costs ~20 % of a placement evaluation. This raises ``M_TRIM_THRESHOLD`` and
+    ``M_MMAP_THRESHOLD`` to :data:`MALLOC_THRESHOLD` via ``mallopt``. It is run in every
+    :class:`LocalExecutor` worker; a no-op (returns False) where glibc is not present.
+    """
+    import ctypes
+    import ctypes.util
+
+    name = ctypes.util.find_library("c")
+    if not name or not hasattr(os, "uname") or os.uname().sysname != "Linux":
+        return False
+    try:
+        libc = ctypes.CDLL(name)
+        m_trim_threshold, m_mmap_threshold = -1, -3  # from glibc's malloc.h
+        ok = libc.mallopt(m_trim_threshold, MALLOC_THRESHOLD)
+        ok &= libc.mallopt(m_mmap_threshold, MALLOC_THRESHOLD)
+    except (OSError, AttributeError):
+        return False
+    return bool(ok)
+
+
 def worker_cache(key: Hashable, factory: Callable[[], T]) -> T:
     """Return the per-process value stored under ``key``, building it on first use.
 
@@ -320,7 +349,9 @@ class LocalExecutor(Executor):
         if self._pool is None:
             logger.debug("starting a spawn process pool with %d workers", self._workers)
             self._pool = ProcessPoolExecutor(
-                max_workers=self._workers, mp_context=multiprocessing.get_context("spawn")
+                max_workers=self._workers,
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=tune_malloc,
             )
         return self._pool
 

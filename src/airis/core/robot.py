@@ -52,6 +52,15 @@ def example_robot_data_dir() -> Path:
     raise RobotModelError("example-robot-data is not installed (pip install example-robot-data)")
 
 
+def collision_exclusions_srdf(name: str) -> Path | None:
+    """SRDF of link pairs that never collide for a known robot family (UR), else None."""
+    from importlib import resources
+
+    if name.startswith("ur"):
+        return Path(str(resources.files("airis") / "data" / "robots" / "ur.srdf"))
+    return None
+
+
 def example_robot_urdf(name: str) -> Path:
     """URDF path of a shipped example robot (``ur3``, ``ur5``, ``ur10``, ``panda``)."""
     if name not in EXAMPLE_ROBOTS:

@@ -29,13 +29,13 @@ from enum import StrEnum
 from typing import Literal
 
 import numpy as np
-from airis.core.ur_ik import URKinematics, fit_to_limits, track_branches
+from airis.core.ur_ik import URKinematics, limit_fit, track_branches
 
 from airis.core.cell import Cell
-from airis.core.collision import CollisionChecker
+from airis.core.collision import CollisionChecker, CollisionHit
 from airis.core.differentiation import velocity_acceleration
 from airis.core.executor import worker_cache
-from airis.core.robot import RobotModel, example_robot_urdf, load_urdf
+from airis.core.robot import RobotModel, collision_exclusions_srdf, example_robot_urdf, load_urdf
 from airis.core.trajectory import PoseTrajectory
 from airis.placement.wear import JointRatings, WearScore, joint_work, wear_score
 
@@ -190,6 +190,16 @@ def wrist_reach_bound(kin: URKinematics) -> float:
     return float(np.hypot(abs(kin.a2) + abs(kin.a3) + abs(kin.d5), abs(kin.d4)))
 
 
+def _hull_vertices(points: np.ndarray) -> np.ndarray:
+    """Vertices of the convex hull of points (N, 3); all points if degenerate (flat)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        return points[ConvexHull(points, qhull_options="QJ").vertices]
+    except (QhullError, ValueError):
+        return points
+
+
 class PlacementEvaluator:
     """Evaluates base locations for one problem; build once per worker process."""
 
@@ -200,7 +210,10 @@ class PlacementEvaluator:
         self.robot.set_gravity(np.array([0.0, 0.0, -problem.options.gravity]))
         self.kin = URKinematics.from_robot(self.robot, problem.robot, tool_frame=problem.tool_frame)
         self.checker = CollisionChecker.from_urdf(
-            urdf, problem.cell.obstacles, self_collision=problem.options.self_collision
+            urdf,
+            problem.cell.obstacles,
+            self_collision=problem.options.self_collision,
+            srdf=collision_exclusions_srdf(problem.robot),
         )
         traj = problem.trajectory
         self.t = np.asarray(traj.t, dtype=float)
@@ -221,17 +234,26 @@ class PlacementEvaluator:
         # o_1 in the base frame: T_base_dh · (0, 0, d1).
         self.o1_base = (self.kin.T_base_dh @ np.array([0.0, 0.0, self.kin.d1, 1.0]))[:3]
         self.o5_world = o5_dh
+        self.o5_hull = _hull_vertices(o5_dh)
         self.reach = wrist_reach_bound(self.kin) + 1e-9
+        # samples for the early reach test (every 8th and the last)
+        self.probe = np.unique(np.r_[np.arange(0, len(self.t), 8), len(self.t) - 1])
+        self.rest = np.setdiff1d(np.arange(len(self.t)), self.probe)
 
     # -- helpers ---------------------------------------------------------------------
     def within_reach_bound(self, bases: np.ndarray) -> np.ndarray:
-        """Vectorized necessary reach test for many base positions (M, 3) → (M,) bool."""
+        """Vectorized necessary reach test for many base positions (M, 3) → (M,) bool.
+
+        The farthest wrist point from any base lies on the convex hull of the wrist
+        points, so only the hull vertices are tested (exact, not an approximation).
+        """
         bases = np.atleast_2d(bases)
         shoulder = bases + self.o1_base
         out = np.ones(len(bases), dtype=bool)
-        for k in range(0, len(bases), 256):
-            d = np.linalg.norm(self.o5_world[None, :, :] - shoulder[k : k + 256, None, :], axis=2)
-            out[k : k + 256] = d.max(axis=1) <= self.reach
+        V = self.o5_hull
+        for k in range(0, len(bases), 4096):
+            d2 = ((V[None, :, :] - shoulder[k : k + 4096, None, :]) ** 2).sum(axis=2)
+            out[k : k + 4096] = d2.max(axis=1) <= self.reach**2
         return out
 
     def _solve(self, base: np.ndarray) -> np.ndarray:
@@ -257,6 +279,18 @@ class PlacementEvaluator:
             return CandidateResult(
                 **fail, reason=Reason.REACH, detail="path beyond the arm's reach"
             ), None
+        # early reject on a strided subset of the samples, then the full IK
+        T = self.T_world_tool[self.probe].copy()
+        T[:, :3, 3] -= base
+        probe_ok = ~np.isnan(self.kin.ik(T)[..., 0])
+        if not probe_ok.any(axis=1).all():
+            i = int(self.probe[np.argmin(probe_ok.any(axis=1))])
+            return CandidateResult(
+                **fail,
+                reason=Reason.REACH,
+                detail=f"no IK solution at t = {self.t[i]:.3f} s",
+                reach_fraction=float(probe_ok.any(axis=1).mean()),
+            ), None
         sols = self._solve(base)
         ok = ~np.isnan(sols[..., 0])
         reachable = ok.any(axis=1)
@@ -273,14 +307,16 @@ class PlacementEvaluator:
         # The tightest failure so far: (reason, detail, closeness) — for velocity the
         # smallest overshoot wins, so the message names the nearest-to-valid branch.
         worst, detail, v_best = Reason.REACH, "every IK branch breaks (singularity)", np.inf
-        if len(bs.broken):
+        broken = bs.broken_at[bs.broken_at >= 0]
+        if len(broken):
             worst = Reason.VELOCITY_LIMIT
-            detail = (
-                f"IK branch discontinuous at t = {self.t[int(min(bs.broken))]:.3f} s (singularity)"
-            )
+            t_break = self.t[int(broken.max())]
+            detail = f"IK branch discontinuous at t = {t_break:.3f} s (singularity)"
         candidates: list[tuple[WearScore, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
-        for q_path in bs.branches:
-            fit = fit_to_limits(q_path, self.lower, self.upper)
+        hit: CollisionHit | None = None
+        branches = bs.continuous
+        for q_path in branches:
+            fit = limit_fit(q_path, self.lower, self.upper)
             if fit.q is None:
                 if worst == Reason.REACH:
                     worst = Reason.JOINT_LIMIT
@@ -300,10 +336,24 @@ class PlacementEvaluator:
                         f"({self.omega_lim[j]:.3f} rad/s)"
                     )
                 continue
+            # Coarse collision pass on every 8th sample: a hit there is a real collision,
+            # so the branch is dropped before its (more costly) dynamics.
+            coarse = self.checker.first_collision(q[self.probe], base)
+            if coarse is not None:
+                hit = hit or coarse._replace(sample=int(self.probe[coarse.sample]))
+                continue
             tau = self.robot.rnea_batch(q, qd, qdd)
             score = wear_score(joint_work(tau, qd, self.t), self.problem.ratings)
             candidates.append((score, q, qd, qdd, tau))
-        n_branches = len(bs.branches)
+        n_branches = len(branches)
+        if not candidates and hit is not None:
+            return CandidateResult(
+                **fail,
+                reason=Reason.COLLISION,
+                detail=f"{hit.first} hits {hit.second} at t = {self.t[hit.sample]:.3f} s",
+                branches=n_branches,
+                reach_fraction=reach_fraction,
+            ), None
         if not candidates:
             return CandidateResult(
                 **fail,
@@ -314,9 +364,12 @@ class PlacementEvaluator:
             ), None
         # Collision last, lazily, in order of increasing f_f.
         candidates.sort(key=lambda c: c[0].f_f)
-        chosen, hit = None, None
+        chosen = None
         for c in candidates:
-            hit_c = self.checker.first_collision(c[1], base)
+            # the probe samples passed the coarse check already
+            hit_c = self.checker.first_collision(c[1][self.rest], base)
+            if hit_c is not None:
+                hit_c = hit_c._replace(sample=int(self.rest[hit_c.sample]))
             if hit_c is None:
                 chosen = c
                 break

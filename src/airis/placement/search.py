@@ -146,7 +146,11 @@ class PlacementResult:
 def infeasible(problem: PlacementProblem, results: list[CandidateResult]) -> InfeasibleError:
     """The error for a search that found no valid location, naming the tightest reason."""
     if not results:
-        return InfeasibleError("no valid base location: no candidate in the region", "reach")
+        return InfeasibleError(
+            "no valid base location: no candidate location is within reach of the whole "
+            "path (tightest reason: reach)",
+            "reach",
+        )
     order = list(Reason)
     tight = max(results, key=lambda r: order.index(r.reason))  # type: ignore[arg-type]
     counts = Counter(r.reason for r in results)

@@ -2,4 +2,4 @@
 # World frame: origin on the table top, z up; metres.
 name: default
 boxes:
-  - {name: table, center: [0.0, 0.0, -0.05], size: [3.0, 3.0, 0.1]}
+  - {name: table, center: [0.0, 0.0, -0.375], size: [3.0, 3.0, 0.75]}
