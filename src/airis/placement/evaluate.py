@@ -29,7 +29,6 @@ from enum import StrEnum
 from typing import Literal
 
 import numpy as np
-from airis.core.ur_ik import URKinematics, limit_fit, track_branches
 
 from airis.core.cell import Cell
 from airis.core.collision import CollisionChecker, CollisionHit
@@ -37,6 +36,7 @@ from airis.core.differentiation import velocity_acceleration
 from airis.core.executor import worker_cache
 from airis.core.robot import RobotModel, collision_exclusions_srdf, example_robot_urdf, load_urdf
 from airis.core.trajectory import PoseTrajectory
+from airis.core.ur_ik import URKinematics, limit_fit, track_branches
 from airis.placement.wear import JointRatings, WearScore, joint_work, wear_score
 
 logger = logging.getLogger(__name__)
