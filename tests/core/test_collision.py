@@ -93,3 +93,34 @@ def test_cell_yaml_errors(tmp_path, text, match):
     with pytest.raises(InputError, match=match) as e:
         load_cell(f)
     assert "bad.yaml" in str(e.value)
+
+
+def _write_cube_stl(path, half: float) -> None:
+    """An ASCII STL cube of half-size ``half`` centred at the origin (12 triangles)."""
+    v = np.array([[x, y, z] for x in (-half, half) for y in (-half, half) for z in (-half, half)])
+    faces = [
+        (0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
+        (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3),
+    ]  # fmt: skip
+    lines = ["solid cube"]
+    for f in faces:
+        lines += ["facet normal 0 0 0", "outer loop"]
+        lines += [f"vertex {a} {b} {c}" for a, b, c in v[list(f)]]
+        lines += ["endloop", "endfacet"]
+    lines.append("endsolid cube")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_mesh_obstacle_from_cell_file(tmp_path):
+    _write_cube_stl(tmp_path / "cube.stl", 0.05)
+    (tmp_path / "cell.yaml").write_text(
+        "boxes: []\nmeshes:\n  - {name: block, file: cube.stl, position: [0.0, 0.0, 1.0]}\n"
+    )
+    cell = load_cell(tmp_path / "cell.yaml")
+    c = CollisionChecker.from_urdf(example_robot_urdf("ur3"), cell.obstacles)
+    up = np.array([[0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0]])  # arm pointing up
+    # tool0 of the upright arm is ~0.69 m above the base: base at z = 0.35 puts the wrist
+    # into the block at z = 1.0; base at z = 0 keeps it 0.2 m below.
+    hit = c.first_collision(up, [0.0, 0.0, 0.35])
+    assert hit is not None and hit.second == "obstacle:block"
+    assert c.first_collision(up, [0.0, 0.0, 0.0]) is None

@@ -171,8 +171,10 @@ def test_workers_is_positive(executor: Executor) -> None:
 def test_auto_chunking_makes_about_four_chunks_per_worker(local_executor: LocalExecutor) -> None:
     calls: list[int] = []
     local_executor.map(square, range(100), on_progress=lambda d, t: calls.append(d))
-    # 2 workers -> 8 chunks of ceil(100 / 8) = 13 items (the last one 9)
-    assert calls == [*range(13, 100, 13), 100]
+    # 2 workers -> 8 chunks of ceil(100 / 8) = 13 items (the last one 9); chunks may
+    # complete in any order, so compare the multiset of progress increments
+    steps = np.diff([0, *calls])
+    assert calls[-1] == 100 and sorted(steps.tolist()) == [9] + [13] * 7
 
 
 def test_in_process_progress_is_per_item() -> None:

@@ -40,6 +40,10 @@ def placement(
     ] = None,
     workers: Annotated[int | None, typer.Option(help="local worker processes")] = None,
     speed: Annotated[float | None, typer.Option(help="tool speed for a path YAML [m/s]")] = None,
+    dt: Annotated[float, typer.Option(help="sampling step for runs and path YAMLs [s]")] = 0.01,
+    accel: Annotated[
+        float, typer.Option(help="peak tool acceleration for runs and path YAMLs [m/s^2]")
+    ] = 1.0,
     budget: Annotated[int, typer.Option(help="CMA-ES evaluation budget")] = 300,
     seed: Annotated[int, typer.Option(help="CMA-ES seed")] = 0,
     velocity_limits: Annotated[
@@ -68,7 +72,7 @@ def placement(
         raise InputError(f"--velocity-limits must be ratings or urdf, got {velocity_limits!r}")
     if robot not in ("ur3", "ur5", "ur10"):
         raise InputError(f"--robot must be one of ur3, ur5, ur10, got {robot!r}")
-    traj = resolve_trajectory(trajectory, speed=speed)
+    traj = resolve_trajectory(trajectory, speed=speed, dt=dt, accel=accel)
     the_cell = load_cell(cell) if cell is not None else default_cell()
     problem = PlacementProblem(
         robot=robot,
@@ -92,6 +96,9 @@ def placement(
         "budget": budget,
         "seed": seed,
         "velocity_limits": velocity_limits,
+        "dt": dt,
+        "accel": accel,
+        "speed": speed,
     }
     ex = make_executor(executor.value, workers=workers, address=address)
     with ex:

@@ -55,7 +55,12 @@ class Cell:
                 )
             else:
                 out["meshes"].append(
-                    {"name": o.name, "file": str(o.file), "position": o.position.tolist()}
+                    {
+                        "name": o.name,
+                        "file": str(o.file),
+                        "position": o.position.tolist(),
+                        "scale": o.scale,
+                    }
                 )
         return out
 

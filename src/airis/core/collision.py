@@ -138,6 +138,8 @@ class Mesh:
         object.__setattr__(self, "file", Path(self.file))
 
     def contains(self, points: np.ndarray) -> np.ndarray:
+        """Always False: a base inside a mesh obstacle is not detected by this test (the
+        robot's links are still checked against the mesh)."""
         return np.zeros(len(np.atleast_2d(points)), dtype=bool)
 
     def _geometry(self):

@@ -140,8 +140,9 @@ class CandidateResult:
         work: W_j (Eq. 4) per joint [J].
         q_start: joint vector at t = 0 of the chosen branch [rad].
         branches: number of continuous IK branches followed.
-        valid_branches: number of branches within position and velocity limits (collision
-            is checked lazily, only until the least-wear collision-free one is found).
+        valid_branches: number of branches within position and velocity limits and free of
+            collision at the coarse samples (every 8th); the full collision check runs
+            lazily, only until the least-wear collision-free branch is found.
         max_velocity_ratio: max_j,i |q̇_ij| / ω_lim,j on the chosen branch.
         max_torque_ratio: max_j,i |τ_ij| / τ_m,j on the chosen branch (reported, not a check).
         reach_fraction: fraction of samples with an IK solution (for penalties).

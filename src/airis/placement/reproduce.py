@@ -168,10 +168,15 @@ def add_to_report(report: Report, outcomes: list[RunOutcome], figdir: Path) -> d
         for s in summary.values()
         if s["cmaes"]
     ]
-    report.paragraph(
-        f"CMA-ES reached the grid's best f_f within 1 % in {sum(cm_ok)}/{len(cm_ok)} runs, "
-        "with at most 10 % of the grid's evaluations."
-    )
+    ratios = [
+        s["cmaes"]["candidates"] / s["ours"]["candidates"] for s in summary.values() if s["cmaes"]
+    ]
+    if ratios:
+        report.paragraph(
+            f"CMA-ES reached the grid's best f_f within 1 % in {sum(cm_ok)}/{len(cm_ok)} runs, "
+            f"with {100 * min(ratios):.1f}-{100 * max(ratios):.1f} % of the grid's evaluations "
+            "(it searches continuous positions, so it can beat the grid's lattice)."
+        )
     results = {o.run: o.grid for o in outcomes}
     report.image(plot_boxplot(results, figdir / "placement_boxplot.png"), "f_f box plot")
     for o in outcomes:
