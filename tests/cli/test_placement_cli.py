@@ -107,3 +107,36 @@ def test_cmaes_search_runs():
     d = json.loads(r.stdout)
     assert d["method"] == "cmaes" and d["candidates"] <= 60
     assert np.isfinite(d["best"]["f_f"])
+
+
+def test_user_path_yaml_with_speed(tmp_path):
+    f = tmp_path / "loop.yaml"
+    f.write_text(
+        "name: loop\nstart: {position: [0.1, 0.0, 0.15], orientation: [1, 0, 0, 0]}\n"
+        "segments:\n  - arc: {center: [0.0, 0.0, 0.15], angle_deg: 360}\n"
+    )
+    r = runner.invoke(
+        app, ["placement", "--trajectory", str(f), "--speed", "0.15", *SMALL, "--json"]
+    )
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["trajectory"] == "loop" and d["valid"] > 0
+
+
+@pytest.mark.slow
+def test_ray_executor_matches_inprocess():
+    base = [
+        "placement",
+        "--trajectory",
+        "B2",
+        "--region",
+        "-0.1,0.35,-0.35,0.1,0.0,0.15",
+        "--step",
+        "0.09",
+        "--json",
+    ]
+    a = json.loads(runner.invoke(app, [*base, "--executor", "inprocess"]).stdout)
+    r = runner.invoke(app, [*base, "--executor", "ray"])
+    assert r.exit_code == 0, r.output
+    b = json.loads(r.stdout)
+    assert a["best"] == b["best"] and a["valid"] == b["valid"]

@@ -154,15 +154,32 @@ def add_to_report(report: Report, outcomes: list[RunOutcome], figdir: Path) -> d
     if out_a or out_w:
         msg += (
             f"Outside the paper's ranges: imp_A^B {', '.join(out_a) or 'none'}; imp_W^B "
-            f"{', '.join(out_w) or 'none'}. Why: the paper's trajectories are not published, "
-            "our grid keeps the least-wear IK branch at every location (the paper's seeded "
-            "pseudo-inverse IK followed one branch, which widens its spread of f_f), and "
-            "RNEA on the URDF's inertias differs from CoppeliaSim/Bullet's dynamics "
-            "(the paper measured real/simulated f_f = 0.745 ± 0.126)."
+            f"{', '.join(out_w) or 'none'}. Why: (1) the paper's trajectories are not "
+            "published, ours are other paths; (2) our best f_f is several times lower than "
+            "the paper's: our joint velocities are exact derivatives of the analytic IK, while "
+            "the paper reports noise in CoppeliaSim's simulated ω (its Sec. 5), and noise adds "
+            "|τ·noise| to every location's W, lifting the floor f_f^B most and compressing "
+            "the improvements; (3) we keep the least-wear IK branch at every location, the "
+            "paper's seeded pseudo-inverse IK followed one; (4) RNEA on the URDF's inertias "
+            "is not CoppeliaSim/Bullet's model (the paper measured real/simulated f_f = "
+            "0.745 ± 0.126)."
         )
     else:
         msg += "All runs fall inside the paper's ranges."
     report.paragraph(msg, note=True)
+    same_n = [
+        r[:1]
+        for r in summary
+        if r.endswith("1")
+        and r[0] + "2" in summary
+        and summary[r]["ours"]["valid"] == summary[r[0] + "2"]["ours"]["valid"]
+    ]
+    if same_n:
+        report.paragraph(
+            f"Paths {', '.join(same_n)} have the same number of valid locations at 0.1 and "
+            "0.2 m/s: on our paths the joint velocity limits (Table 1) never bind at 0.2 m/s "
+            "where the arm can reach at all, unlike the paper's A and D paths."
+        )
     cm_ok = [
         s["cmaes"]["best"]["f_f"] <= 1.01 * s["ours"]["best"]["f_f"]
         for s in summary.values()
@@ -212,6 +229,20 @@ def add_to_report(report: Report, outcomes: list[RunOutcome], figdir: Path) -> d
             "joint 3",
         )
         summary[o.run]["mujoco_check"] = mujoco_crosscheck(problem, tb)
+    checks = [(r, s["mujoco_check"]) for r, s in summary.items() if s.get("mujoco_check")]
+    if checks:
+        report.table(
+            ["run (best location)", "max |τ_Pinocchio − τ_MuJoCo| / max(1, |τ|)"],
+            [[r, c["max_rel_diff"]] for r, c in checks],
+            caption="Peer check of the dynamics: Pinocchio RNEA vs MuJoCo mj_inverse, "
+            "same URDF, same joint trajectory",
+        )
+    times = [s["grid_seconds"] for s in summary.values()]
+    report.paragraph(
+        f"Grid search time per run: {min(times):.0f}-{max(times):.0f} s on this machine "
+        "(goal: the A1 grid in at most 60 s on 2 cores; the paper needed a custom C++ "
+        "kinematic pre-filter plus CoppeliaSim, whose run time it does not report)."
+    )
     return summary
 
 
