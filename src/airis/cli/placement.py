@@ -101,28 +101,15 @@ def placement(
         "speed": speed,
     }
     ex = make_executor(executor.value, workers=workers, address=address)
-    with ex:
-        if json_:
-            progress_cb = None
-            res = _run(search, problem, step, reg, ex, budget, seed, progress_cb)
-        else:
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+    from airis.cli.progress import progress_bar
 
-            with Progress(
-                "[progress.description]{task.description}",
-                BarColumn(),
-                MofNCompleteColumn(),
-                TimeElapsedColumn(),
-                console=err,
-                transient=True,
-                disable=not err.is_terminal,
-            ) as prog:
-                task = prog.add_task(f"{search.value} {traj.name}", total=None)
+    with ex, progress_bar(err, quiet=json_) as prog:
+        task = prog.add_task(f"{search.value} {traj.name}", total=None)
 
-                def progress_cb(done: int, total: int) -> None:
-                    prog.update(task, completed=done, total=total)
+        def progress_cb(done: int, total: int) -> None:
+            prog.update(task, completed=done, total=total)
 
-                res = _run(search, problem, step, reg, ex, budget, seed, progress_cb)
+        res = _run(search, problem, step, reg, ex, budget, seed, progress_cb)
     summary = res.to_dict()
     summary["trajectory"] = traj.name
     summary["robot"] = robot

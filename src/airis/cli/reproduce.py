@@ -21,8 +21,8 @@ def reproduce(
     json_: Annotated[bool, typer.Option("--json", help="print the JSON summary")] = False,
 ) -> None:
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
+    from airis.cli.progress import progress_bar
     from airis.core.executor import make_executor
     from airis.core.report import Report
     from airis.core.results import dumps, write_json
@@ -37,15 +37,7 @@ def reproduce(
     err = Console(stderr=True)
     with (
         make_executor(executor, workers=workers, address=address) as ex,
-        Progress(
-            "[progress.description]{task.description}",
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            console=err,
-            transient=True,
-            disable=json_ or not err.is_terminal,
-        ) as prog,
+        progress_bar(err, quiet=json_) as prog,
     ):
         task = prog.add_task("placement", total=None)
 

@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from airis.core.robot import RobotModelError, example_robot_data_dir
+from airis.core.robot import RobotModelError, mesh_package_dirs
 from airis.errors import InputError
 
 logger = logging.getLogger(__name__)
@@ -218,15 +218,14 @@ class CollisionChecker:
             srdf: optional SRDF whose ``disable_collisions`` entries are honoured.
         """
         urdf = Path(urdf)
-        model = pin.buildModelFromUrdf(str(urdf), pin.JointModelTranslation())
-        dirs = [str(urdf.parent), str(urdf.parent.parent)]
+        if not urdf.is_file():
+            raise RobotModelError(f"URDF not found: {urdf}")
         try:
-            erd = example_robot_data_dir()
-            dirs += [str(erd.parent.parent), str(erd.parent)]
-        except RobotModelError:
-            pass
+            model = pin.buildModelFromUrdf(str(urdf), pin.JointModelTranslation())
+        except Exception as exc:  # pinocchio raises plain RuntimeError/ValueError
+            raise RobotModelError(f"{urdf}: cannot parse URDF: {exc}") from exc
         geom = pin.buildGeomFromUrdf(
-            model, str(urdf), pin.GeometryType.COLLISION, package_dirs=dirs
+            model, str(urdf), pin.GeometryType.COLLISION, package_dirs=mesh_package_dirs(urdf)
         )
         n_robot = len(geom.geometryObjects)
         if n_robot == 0:

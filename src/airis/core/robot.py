@@ -243,6 +243,19 @@ class RobotModel:
         return rng.uniform(lo, hi)
 
 
+def mesh_package_dirs(urdf: str | Path) -> list[str]:
+    """Folders in which ``package://`` mesh paths of ``urdf`` are resolved: the URDF's
+    folder and its parent, and example-robot-data's share folders when installed."""
+    urdf = Path(urdf)
+    dirs = [str(urdf.parent), str(urdf.parent.parent)]
+    try:
+        erd = example_robot_data_dir()
+        dirs += [str(erd.parent.parent), str(erd.parent)]
+    except RobotModelError:
+        pass
+    return dirs
+
+
 def load_urdf(path: str | Path, *, name: str | None = None, with_collision: bool = True):
     """Load a robot from a URDF file (fixed base).
 
@@ -265,15 +278,9 @@ def load_urdf(path: str | Path, *, name: str | None = None, with_collision: bool
         raise RobotModelError(f"{path}: cannot parse URDF: {exc}") from exc
     geom = pin.GeometryModel()
     if with_collision:
-        dirs = [str(path.parent), str(path.parent.parent)]
-        try:
-            erd = example_robot_data_dir()
-            dirs += [str(erd.parent.parent), str(erd.parent)]
-        except RobotModelError:
-            pass
         try:
             geom = pin.buildGeomFromUrdf(
-                model, str(path), pin.GeometryType.COLLISION, package_dirs=dirs
+                model, str(path), pin.GeometryType.COLLISION, package_dirs=mesh_package_dirs(path)
             )
         except Exception as exc:
             raise RobotModelError(f"{path}: cannot load collision geometry: {exc}") from exc

@@ -347,28 +347,30 @@ class PlacementEvaluator:
             score = wear_score(joint_work(tau, qd, self.t), self.problem.ratings)
             candidates.append((score, q, qd, qdd, tau))
         n_branches = len(branches)
-        if not candidates and hit is not None:
+
+        def failed(hit: CollisionHit | None) -> tuple[CandidateResult, None]:
+            reason, text = worst, detail
+            if hit is not None:  # collision is the last check: the tightest reason
+                reason = Reason.COLLISION
+                text = f"{hit.first} hits {hit.second} at t = {self.t[hit.sample]:.3f} s"
             return CandidateResult(
                 **fail,
-                reason=Reason.COLLISION,
-                detail=f"{hit.first} hits {hit.second} at t = {self.t[hit.sample]:.3f} s",
+                reason=reason,
+                detail=text,
                 branches=n_branches,
                 reach_fraction=reach_fraction,
             ), None
+
         if not candidates:
-            return CandidateResult(
-                **fail,
-                reason=worst,
-                detail=detail,
-                branches=n_branches,
-                reach_fraction=reach_fraction,
-            ), None
+            return failed(hit)
         # Collision last, lazily, in order of increasing f_f.
         candidates.sort(key=lambda c: c[0].f_f)
         chosen = None
         for c in candidates:
             # the probe samples passed the coarse check already
-            hit_c = self.checker.first_collision(c[1][self.rest], base)
+            hit_c = None
+            if len(self.rest):
+                hit_c = self.checker.first_collision(c[1][self.rest], base)
             if hit_c is not None:
                 hit_c = hit_c._replace(sample=int(self.rest[hit_c.sample]))
             if hit_c is None:
@@ -376,14 +378,7 @@ class PlacementEvaluator:
                 break
             hit = hit or hit_c
         if chosen is None:
-            assert hit is not None
-            return CandidateResult(
-                **fail,
-                reason=Reason.COLLISION,
-                detail=f"{hit.first} hits {hit.second} at t = {self.t[hit.sample]:.3f} s",
-                branches=n_branches,
-                reach_fraction=reach_fraction,
-            ), None
+            return failed(hit)
         score, q, qd, qdd, tau = chosen
         result = CandidateResult(
             base=base,
