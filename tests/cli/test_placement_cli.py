@@ -7,7 +7,8 @@ import pytest
 from typer.testing import CliRunner
 
 from airis.cli.main import app
-from airis.core.trajectory import PoseTrajectory, write_tum
+from airis.core.paths import Arc, CartesianPath
+from airis.core.trajectory import write_tum
 from airis.placement.scenarios import run_trajectory
 
 runner = CliRunner()
@@ -69,9 +70,9 @@ def test_malformed_tum_is_one_line_exit_2(tmp_path, body, what):
 
 
 def test_unreachable_trajectory_reports_reason_exit_1(tmp_path):
-    traj = run_trajectory("B2")
-    # a circle of radius 1 m: no UR3 base can follow it
-    far = PoseTrajectory(traj.t, traj.positions * 10.0, traj.quaternions, name="far")
+    # a horizontal circle of radius 1 m: no UR3 base can follow it
+    path = CartesianPath([1.0, 0.0, 0.15], [1, 0, 0, 0], [Arc([0.0, 0.0, 0.15], 2 * np.pi)])
+    far = path.sample(0.2)
     f = tmp_path / "far.tum"
     write_tum(far, f)
     r = runner.invoke(app, ["placement", "--trajectory", str(f), "--executor", "inprocess"])

@@ -124,3 +124,39 @@ def test_mesh_obstacle_from_cell_file(tmp_path):
     hit = c.first_collision(up, [0.0, 0.0, 0.35])
     assert hit is not None and hit.second == "obstacle:block"
     assert c.first_collision(up, [0.0, 0.0, 0.0]) is None
+
+
+def test_disabled_ur_pairs_never_touch():
+    """The SRDF's 'Never' pairs stay apart over random configurations within the limits."""
+    import xml.etree.ElementTree as ET
+
+    import pinocchio as pin
+
+    from airis.core.robot import collision_exclusions_srdf, mesh_package_dirs
+
+    urdf = example_robot_urdf("ur3")
+    model = pin.buildModelFromUrdf(str(urdf))
+    geom = pin.buildGeomFromUrdf(
+        model, str(urdf), pin.GeometryType.COLLISION, package_dirs=mesh_package_dirs(urdf)
+    )
+    names = [g.name for g in geom.geometryObjects]
+    srdf = ET.parse(collision_exclusions_srdf("ur3")).getroot()
+    pairs = [
+        (e.get("link1") + "_0", e.get("link2") + "_0") for e in srdf.iter("disable_collisions")
+    ]
+    assert pairs
+    for a, b in pairs:
+        geom.addCollisionPair(pin.CollisionPair(names.index(a), names.index(b)))
+    data, gdata = model.createData(), pin.GeometryData(geom)
+    rng = np.random.default_rng(7)
+    q = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit, (20000, 6))
+    for qi in q:
+        assert not pin.computeCollisions(model, data, geom, gdata, qi, True)
+
+
+def test_mount_link_checked_against_obstacles_but_may_rest_on_the_table():
+    post = Box("post", [0.33, 0.0, 0.1], [0.04, 0.04, 0.2])  # 1-5 cm from the base axis
+    c = CollisionChecker.from_urdf(example_robot_urdf("ur3"), [table_box(), post])
+    assert c.mount_collision([0.3, 0.0, 0.0]) == "post"
+    assert c.mount_collision([0.0, 0.0, 0.0]) is None  # on the table top: allowed
+    assert c.mount_collision([0.0, 0.0, -0.05]) == "table"  # sunk into the table

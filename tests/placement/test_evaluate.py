@@ -660,7 +660,7 @@ def test_mesh_scale_changes_the_outcome(mesh_problems):
     small, big = mesh_problems
     assert PlacementEvaluator(small).evaluate(MESH_BASE).valid
     res = PlacementEvaluator(big).evaluate(MESH_BASE)
-    assert res.reason is Reason.COLLISION and "obstacle:part" in res.detail
+    assert res.reason is Reason.COLLISION and "part" in res.detail
 
 
 def test_worker_cache_tells_mesh_scales_apart(mesh_problems):

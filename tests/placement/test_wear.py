@@ -78,3 +78,7 @@ def test_balanced_wear_has_zero_sigma_and_f_f_scales(ws, k):
     assert s2.f_f == pytest.approx(k * s.f_f, rel=1e-9, abs=1e-12)
     same = wear_score(np.full(6, ws[0]) * r.torque * r.velocity, r)
     assert same.sigma == pytest.approx(0.0, abs=1e-9)
+
+
+def test_improvement_of_nothing_is_nan():
+    assert np.isnan(improvement(0.0, 0.0))

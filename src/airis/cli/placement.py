@@ -40,14 +40,21 @@ def placement(
     ] = None,
     workers: Annotated[int | None, typer.Option(help="local worker processes")] = None,
     speed: Annotated[float | None, typer.Option(help="tool speed for a path YAML [m/s]")] = None,
-    dt: Annotated[float, typer.Option(help="sampling step for runs and path YAMLs [s]")] = 0.01,
+    dt: Annotated[
+        float | None, typer.Option(help="sampling step for runs and path YAMLs [s] (0.01)")
+    ] = None,
     accel: Annotated[
-        float, typer.Option(help="peak tool acceleration for runs and path YAMLs [m/s^2]")
-    ] = 1.0,
+        float | None,
+        typer.Option(help="peak tool acceleration for runs and path YAMLs [m/s^2] (1.0)"),
+    ] = None,
     budget: Annotated[int, typer.Option(help="CMA-ES evaluation budget")] = 300,
     seed: Annotated[int, typer.Option(help="CMA-ES seed")] = 0,
     velocity_limits: Annotated[
-        str, typer.Option(help="ratings (paper Table 1) or urdf")
+        str,
+        typer.Option(
+            help="ratings (paper Table 1) or urdf (example-robot-data's ur3 URDF carries "
+            "other limits: 2.16-3.2 rad/s)"
+        ),
     ] = "ratings",
     plot: Annotated[Path | None, typer.Option(help="write the f_f heatmap PNG here")] = None,
     out: Annotated[
@@ -72,6 +79,7 @@ def placement(
         raise InputError(f"--velocity-limits must be ratings or urdf, got {velocity_limits!r}")
     if robot not in ("ur3", "ur5", "ur10"):
         raise InputError(f"--robot must be one of ur3, ur5, ur10, got {robot!r}")
+    check_outputs(plot=plot, out=out)
     traj = resolve_trajectory(trajectory, speed=speed, dt=dt, accel=accel)
     the_cell = load_cell(cell) if cell is not None else default_cell()
     problem = PlacementProblem(
@@ -147,6 +155,16 @@ def placement(
     for k, v in rows:
         t.add_row(k, v)
     con.print(t)
+
+
+def check_outputs(*, plot: Path | None = None, out: Path | None = None) -> None:
+    """Fail before any work when an output path cannot be written."""
+    from airis.errors import InputError
+
+    if plot is not None and (plot.is_dir() or not plot.parent.is_dir()):
+        raise InputError("--plot must be a file in an existing folder", path=plot)
+    if out is not None and out.exists() and not out.is_dir():
+        raise InputError("--out must be a folder, not a file", path=out)
 
 
 def _run(search, problem, step, reg, ex, budget, seed, cb):

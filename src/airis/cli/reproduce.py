@@ -22,6 +22,7 @@ def reproduce(
 ) -> None:
     from rich.console import Console
 
+    from airis.cli.placement import check_outputs
     from airis.cli.progress import progress_bar
     from airis.core.executor import make_executor
     from airis.core.report import Report
@@ -30,7 +31,10 @@ def reproduce(
     from airis.placement.reproduce import add_to_report, run_placement_experiment
     from airis.placement.scenarios import RUNS
 
+    check_outputs(out=out)
     chosen = tuple(r.strip().upper() for r in runs.split(",") if r.strip())
+    if not chosen:
+        raise InputError(f"--runs: no run given; choose from {', '.join(RUNS)}")
     bad = [r for r in chosen if r not in RUNS]
     if bad:
         raise InputError(f"--runs: unknown run(s) {bad}; choose from {', '.join(RUNS)}")

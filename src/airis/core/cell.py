@@ -78,8 +78,11 @@ def load_cell(path: str | Path) -> Cell:
     path = Path(path)
     if not path.is_file():
         raise InputError("cell file not found", path=path)
+    from airis.core.trajectory import _read_text
+
+    text = _read_text(path)
     try:
-        doc = yaml.safe_load(path.read_text())
+        doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         line = getattr(getattr(exc, "problem_mark", None), "line", None)
         raise InputError(
@@ -108,6 +111,11 @@ def load_cell(path: str | Path) -> Cell:
             float(e.get("scale", 1.0)),
         ),
     }
+    allowed = {
+        "boxes": {"name", "center", "size", "quaternion"},
+        "planes": {"name", "normal", "offset"},
+        "meshes": {"name", "file", "position", "scale"},
+    }
     for key in ("boxes", "planes", "meshes"):
         entries = doc.get(key) or []
         if not isinstance(entries, list):
@@ -116,6 +124,11 @@ def load_cell(path: str | Path) -> Cell:
             try:
                 if not isinstance(e, dict):
                     raise TypeError("entry must be a mapping")
+                extra = set(e) - allowed[key]
+                if extra:
+                    raise TypeError(
+                        f"unknown field(s) {sorted(extra)}; valid: {sorted(allowed[key])}"
+                    )
                 obstacles.append(builders[key](e))
             except KeyError as exc:
                 raise InputError(f"{key}[{k}]: missing field {exc}", path=path) from None

@@ -9,9 +9,10 @@ configurations ``[p_world_base, q]`` is checked in one call of Pinocchio's
 phase), about 2-3 µs per configuration for a UR3 against a table.
 
 Pair selection (documented choices):
-    * the *mount link* (default: the URDF root link, e.g. ``base_link``) is bolted to the
-      cell and is not checked against the environment; instead a base position whose
-      origin lies inside an obstacle is rejected by :meth:`CollisionChecker.base_inside`;
+    * the *mount link* (the URDF root link, e.g. ``base_link``) is bolted to the cell: it
+      does not move with q, so it is checked against the obstacles once per base position
+      (:meth:`CollisionChecker.mount_collision`), resting on its support: face contact
+      with the surface under it is allowed;
     * self-collision pairs are all link pairs except those whose joints are adjacent in
       the kinematic tree, those that already touch at the zero configuration (the usual
       "always in contact" rule of MoveIt's setup assistant), and pairs an SRDF disables.
@@ -68,8 +69,11 @@ class Box:
         object.__setattr__(self, "center", _vec(self.center, 3, f"box {self.name!r} center"))
         object.__setattr__(self, "size", _vec(self.size, 3, f"box {self.name!r} size"))
         q = _vec(self.quaternion, 4, f"box {self.name!r} quaternion")
-        if abs(np.linalg.norm(q) - 1.0) > 1e-6:
-            raise ValueError(f"box {self.name!r} quaternion must be unit")
+        norm = float(np.linalg.norm(q))
+        if abs(norm - 1.0) > 1e-3:  # the TUM tolerance; hand-typed values are normalised
+            raise ValueError(f"box {self.name!r} quaternion must be unit (xyzw), norm {norm:.4g}")
+        q = q / norm
+        q.setflags(write=False)
         object.__setattr__(self, "quaternion", q)
         if np.any(self.size <= 0):
             raise ValueError(f"box {self.name!r} size must be positive, got {self.size.tolist()}")
@@ -236,6 +240,7 @@ class CollisionChecker:
         mount_name = model.frames[geom.geometryObjects[mount[0]].parentFrame].name if mount else ""
         if self_collision:
             cls._add_self_pairs(model, geom, n_robot, srdf)
+        mount_pairs: list[tuple[int, int]] = []
         if environment:
             for k, obs in enumerate(obstacles):
                 shape, placement = obs._geometry()
@@ -243,10 +248,20 @@ class CollisionChecker:
                     pin.GeometryObject(f"obstacle:{obs.name}", 0, 0, placement, shape)
                 )
                 for i in range(n_robot):
-                    if i not in mount:
+                    if i in mount:
+                        mount_pairs.append((i, gid))
+                    else:
                         geom.addCollisionPair(pin.CollisionPair(i, gid))
                 logger.debug("obstacle %d %s added", k, obs.name)
-        return cls(model, geom, obstacles, mount_name)
+        checker = cls(model, geom, obstacles, mount_name)
+        # The mount link is checked once per base position, in its own geometry model.
+        mount_geom = geom.copy()
+        mount_geom.removeAllCollisionPairs()
+        for i, j in mount_pairs:
+            mount_geom.addCollisionPair(pin.CollisionPair(i, j))
+        checker._mount_geom = mount_geom
+        checker._mount_gdata = pin.GeometryData(mount_geom)
+        return checker
 
     @staticmethod
     def _add_self_pairs(model, geom, n_robot: int, srdf) -> None:
@@ -289,6 +304,25 @@ class CollisionChecker:
         full[:3] = p.reshape(3, 1)
         full[3:] = q.T
         return full
+
+    def mount_collision(self, base_position, *, support_clearance: float = 1e-3) -> str | None:
+        """Name of an obstacle the mount link (e.g. ``base_link``) intersects, or None.
+
+        The mount link may rest on its supporting surface: it is tested lifted by
+        ``support_clearance`` [m] along +z, so face contact with a table top (and any
+        penetration shallower than that) is allowed.
+        """
+        geom = getattr(self, "_mount_geom", None)
+        if geom is None or not len(geom.collisionPairs):
+            return None
+        q = np.zeros(self.model.nq)
+        q[:3] = np.asarray(base_position, dtype=float) + np.array([0.0, 0.0, support_clearance])
+        pin.computeCollisions(self.model, self._data, geom, self._mount_gdata, q, True)
+        objs = geom.geometryObjects
+        for pair, res in zip(geom.collisionPairs, self._mount_gdata.collisionResults, strict=True):
+            if res.isCollision():
+                return objs[pair.second].name.removeprefix("obstacle:")
+        return None
 
     def base_inside(self, base_position) -> str | None:
         """Name of the obstacle containing the base origin, or None."""

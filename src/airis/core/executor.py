@@ -36,7 +36,7 @@ from concurrent.futures.process import BrokenProcessPool
 from types import TracebackType
 from typing import Any, Literal, Self, TypeVar, get_args
 
-from airis.errors import AirisError
+from airis.errors import AirisError, InputError
 
 logger = logging.getLogger(__name__)
 
@@ -146,7 +146,7 @@ def _run_chunk(fn: Callable[[T], R], chunk: Sequence[T]) -> list[R]:
 
 def _check_positive_int(value: object, name: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise AirisError(f"{name} must be a positive integer, got {value!r}")
+        raise InputError(f"{name} must be a positive integer, got {value!r}")
     return value
 
 
@@ -422,18 +422,18 @@ def _parse_host_port(address: str) -> tuple[str, int | None]:
     if address.startswith("["):
         host, sep, rest = address[1:].partition("]")
         if not sep or (rest and not rest.startswith(":")):
-            raise AirisError(f"invalid ray address {address!r}: expected [host]:port")
+            raise InputError(f"invalid ray address {address!r}: expected [host]:port")
         port_text = rest[1:] or None
     elif address.count(":") == 1:
         host, port_text = address.split(":")
     else:
         host, port_text = address, None
     if not host:
-        raise AirisError(f"invalid ray address {address!r}: missing host")
+        raise InputError(f"invalid ray address {address!r}: missing host")
     if port_text is None:
         return host, None
     if not port_text.isdigit() or not 0 < int(port_text) < 65536:
-        raise AirisError(f"invalid ray address {address!r}: bad port {port_text!r}")
+        raise InputError(f"invalid ray address {address!r}: bad port {port_text!r}")
     return host, int(port_text)
 
 
@@ -645,9 +645,9 @@ def make_executor(
     """
     if kind not in EXECUTOR_KINDS:
         choices = ", ".join(repr(k) for k in EXECUTOR_KINDS)
-        raise AirisError(f"unknown executor {kind!r}: choose one of {choices}")
+        raise InputError(f"unknown executor {kind!r}: choose one of {choices}")
     if address is not None and kind != "ray":
-        raise AirisError(f"address is only used by the 'ray' executor, not {kind!r}")
+        raise InputError(f"address is only used by the 'ray' executor, not {kind!r}")
     if kind == "inprocess":
         if workers not in (None, 1):
             logger.info("the inprocess executor runs one item at a time; workers ignored")
@@ -655,7 +655,7 @@ def make_executor(
     if kind == "local":
         return LocalExecutor(workers)
     if workers is not None and address not in (None, "local"):
-        raise AirisError(
+        raise InputError(
             "workers only sizes a locally started ray instance; a ray cluster at "
             f"{address!r} brings its own CPUs"
         )

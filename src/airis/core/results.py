@@ -50,12 +50,20 @@ def to_jsonable(obj: Any) -> Any:
 
 @contextmanager
 def atomic_write(path: str | Path, mode: str = "w") -> Iterator[Any]:
-    """Open a temporary file next to ``path``; it replaces ``path`` only on success."""
+    """Open a temporary file next to ``path``; it replaces ``path`` only on success.
+
+    Text is written as UTF-8; the file gets the usual permissions (0666 minus umask).
+    The parent folder is created if needed.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    kwargs: dict[str, str] = {} if "b" in mode else {"encoding": "utf-8"}
     try:
-        with os.fdopen(fd, mode) as fh:
+        with os.fdopen(fd, mode, **kwargs) as fh:
             yield fh
         os.replace(tmp, path)
     except BaseException:

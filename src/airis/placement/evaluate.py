@@ -2,8 +2,10 @@
 
 For a base position p (base axes parallel to the world's) the evaluator
 
-1. rejects p at once when a wrist centre of the path is beyond the arm's reach bound
-   (a sound necessary condition for the UR geometry, see :func:`wrist_reach_bound`);
+1. rejects p when the base origin is inside an obstacle or the mount link (``base_link``)
+   intersects one (resting on the table top is allowed), and at once when a wrist point
+   of the path is beyond the arm's reach bound (a sound necessary condition for the UR
+   geometry, see :func:`wrist_reach_bound`), or when IK fails on every 8th sample;
 2. solves the analytic UR IK for every sample (all 8 solutions, vectorized);
 3. follows every solution of the first sample along the path, always taking the
    nearest solution (:func:`airis.core.ur_ik.track_branches`); a branch that must
@@ -11,9 +13,12 @@ For a base position p (base axes parallel to the world's) the evaluator
    (it passes a singularity) and is rejected as a velocity-limit violation;
 4. for each continuous branch: shifts joints by 2πk into the position limits,
    differentiates q twice (:mod:`airis.core.differentiation`), checks |q̇| ≤ ω_lim,
-   computes τ by RNEA (gravity −9.81 m/s² along base z) and the wear score (Eqs. 4-8);
-5. checks the surviving branches for collision (robot-cell and self) in order of
-   increasing f_f and keeps the first collision-free one: the least-wear valid branch.
+   checks collisions (robot-cell and self) on every 8th sample — a hit there is a real
+   collision — and for the survivors computes τ by RNEA (gravity −9.81 m/s² along base
+   z) and the wear score (Eqs. 4-8);
+5. checks the surviving branches for collision at the remaining samples (spaced by
+   ``collision_resolution`` in joint space) in order of increasing f_f and keeps the
+   first collision-free one: the least-wear valid branch.
 
 The paper used CoppeliaSim's seeded pseudo-inverse IK, i.e. one branch per location;
 evaluating every continuous branch and keeping the least-wear one is our choice (the
@@ -43,7 +48,9 @@ logger = logging.getLogger(__name__)
 
 
 class Reason(StrEnum):
-    """Why a candidate is invalid, in the order the checks run (later = tighter)."""
+    """Why a candidate is invalid, from loosest to tightest: a candidate that fails a later
+    reason passed the earlier ones on some branch (the base-in-obstacle test, checked first
+    because it is cheap, counts as a collision)."""
 
     REACH = "reach"
     JOINT_LIMIT = "joint_limit"
@@ -69,14 +76,23 @@ class PlacementOptions:
         continuity_factor: a branch step larger than this × ω_lim × Δt is a discontinuity.
         self_collision: also check link-link collisions.
         gravity: magnitude of gravity along −z of the base [m/s²].
+        collision_resolution: collisions are checked at the samples of a branch spaced so
+            that no joint moves more than this between two checked samples (plus at most
+            one sample step; every sample where the joints move faster) [rad]; 0 checks
+            every sample. As OMPL's "longest valid segment", the resolution is a joint-space
+            distance, not a sample count; 0.01 rad moves no point of a UR3 more than about
+            5 mm (MoveIt's default, 0.5 % of the joint-space extent, is about 0.15 rad).
     """
 
     velocity_limits: Literal["ratings", "urdf"] = "ratings"
     continuity_factor: float = 2.0
     self_collision: bool = True
     gravity: float = 9.81
+    collision_resolution: float = 0.01
 
     def __post_init__(self) -> None:
+        if not self.collision_resolution >= 0:
+            raise ValueError("collision_resolution must be >= 0")
         if self.velocity_limits not in ("ratings", "urdf"):
             raise ValueError("velocity_limits must be 'ratings' or 'urdf'")
         if self.continuity_factor <= 1.0:
@@ -191,6 +207,23 @@ def wrist_reach_bound(kin: URKinematics) -> float:
     return float(np.hypot(abs(kin.a2) + abs(kin.a3) + abs(kin.d5), abs(kin.d4)))
 
 
+def collision_samples(q: np.ndarray, resolution: float) -> np.ndarray:
+    """Indices of the samples of a joint path (N, n) at which to check collisions [-].
+
+    Between two consecutive returned indices a < b the accumulated max-joint motion
+    Σ_i max_j |q_{i+1,j} − q_{i,j}| is at most ``resolution`` plus one sample step, so no
+    joint moves farther than that between checks; the first and last samples are always
+    included. ``resolution`` = 0 returns every sample.
+    """
+    n = len(q)
+    if resolution <= 0 or n <= 2:
+        return np.arange(n)
+    cum = np.r_[0.0, np.cumsum(np.abs(np.diff(q, axis=0)).max(axis=1))]
+    marks = np.arange(0.0, cum[-1] + resolution, resolution)
+    idx = np.searchsorted(cum, marks, side="right") - 1
+    return np.unique(np.r_[0, idx, n - 1])
+
+
 def _hull_vertices(points: np.ndarray) -> np.ndarray:
     """Vertices of the convex hull of points (N, 3); all points if degenerate (flat)."""
     from scipy.spatial import ConvexHull, QhullError
@@ -239,7 +272,6 @@ class PlacementEvaluator:
         self.reach = wrist_reach_bound(self.kin) + 1e-9
         # samples for the early reach test (every 8th and the last)
         self.probe = np.unique(np.r_[np.arange(0, len(self.t), 8), len(self.t) - 1])
-        self.rest = np.setdiff1d(np.arange(len(self.t)), self.probe)
 
     # -- helpers ---------------------------------------------------------------------
     def within_reach_bound(self, bases: np.ndarray) -> np.ndarray:
@@ -275,6 +307,13 @@ class PlacementEvaluator:
         if inside is not None:
             return CandidateResult(
                 **fail, reason=Reason.COLLISION, detail=f"base inside obstacle {inside!r}"
+            ), None
+        hit_base = self.checker.mount_collision(base)
+        if hit_base is not None:
+            return CandidateResult(
+                **fail,
+                reason=Reason.COLLISION,
+                detail=f"{self.checker.mount_link} intersects obstacle {hit_base!r}",
             ), None
         if not self.within_reach_bound(base[None])[0]:
             return CandidateResult(
@@ -368,11 +407,16 @@ class PlacementEvaluator:
         chosen = None
         for c in candidates:
             # the probe samples passed the coarse check already
+            rest = np.setdiff1d(
+                collision_samples(c[1], self.problem.options.collision_resolution),
+                self.probe,
+                assume_unique=True,
+            )
             hit_c = None
-            if len(self.rest):
-                hit_c = self.checker.first_collision(c[1][self.rest], base)
+            if len(rest):
+                hit_c = self.checker.first_collision(c[1][rest], base)
             if hit_c is not None:
-                hit_c = hit_c._replace(sample=int(self.rest[hit_c.sample]))
+                hit_c = hit_c._replace(sample=int(rest[hit_c.sample]))
             if hit_c is None:
                 chosen = c
                 break

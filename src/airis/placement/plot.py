@@ -86,7 +86,7 @@ def plot_wear_bars(result: PlacementResult, path: str | Path, title: str = "") -
     ax.bar(x - 0.2, [*b.wear, b.f_f], 0.4, color="tab:green", label="best (B)")
     ax.bar(x + 0.2, [*w.wear, w.f_f], 0.4, color="tab:red", label="worst (W)")
     ax.set_xticks(x, labels)
-    ax.set_ylabel("relative wear [-]")
+    ax.set_ylabel("relative wear w_j, f_f [s]")
     ax.legend()
     ax.set_title(title)
     return _save(fig, path)

@@ -50,9 +50,14 @@ class Region:
     def __post_init__(self) -> None:
         lo = np.asarray(self.lo, dtype=float)
         hi = np.asarray(self.hi, dtype=float)
-        if lo.shape != (3,) or hi.shape != (3,) or np.any(hi < lo):
+        if (
+            lo.shape != (3,)
+            or hi.shape != (3,)
+            or not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)))
+            or np.any(hi < lo)
+        ):
             raise InputError(
-                f"region must be xmin,xmax,ymin,ymax,zmin,zmax with min <= max, "
+                f"region must be finite xmin,xmax,ymin,ymax,zmin,zmax with min <= max, "
                 f"got lo={lo.tolist()} hi={hi.tolist()}"
             )
         object.__setattr__(self, "lo", lo)
@@ -183,8 +188,11 @@ def grid_points(
         raise InputError(f"--step must be positive, got {step}")
     use_reach = region is None
     region = region or default_region(problem, step)
+    # a zero-width axis (e.g. zmin = zmax: a plane) keeps its one value even off the lattice
     axes = [
-        np.arange(np.ceil(lo / step - 1e-9), np.floor(hi / step + 1e-9) + 1) * step
+        np.array([lo])
+        if hi - lo < 1e-12
+        else np.arange(np.ceil(lo / step - 1e-9), np.floor(hi / step + 1e-9) + 1) * step
         for lo, hi in zip(region.lo, region.hi, strict=True)
     ]
     n = np.prod([len(a) for a in axes])
@@ -273,6 +281,8 @@ def cmaes_search(
     """
     import cma
 
+    if budget < 2 * popsize:
+        raise InputError(f"--budget must be at least {2 * popsize} (two generations), got {budget}")
     executor = executor or InProcessExecutor()
     t0 = time.perf_counter()
     use_reach = region is None
@@ -290,18 +300,30 @@ def cmaes_search(
 
     report()
     seeds = sorted(results, key=_penalty)
+    # CMA-ES runs over the free coordinates only (a region may be a plane or a line);
+    # cma needs at least two dimensions, so a single free one gets an ignored companion.
+    free = np.flatnonzero(box.hi - box.lo > 1e-12)
+    n_dummy = 1 if len(free) == 1 else 0
+    lo = np.r_[box.lo[free], np.zeros(n_dummy)]
+    hi = np.r_[box.hi[free], np.ones(n_dummy)]
+
+    def to_bases(xs: np.ndarray) -> np.ndarray:
+        out = np.tile(box.lo, (len(xs), 1))
+        out[:, free] = xs[:, : len(free)]
+        return out
+
     restarts = 0
-    for start in seeds:
+    for start in seeds if len(free) else []:
         if evals >= budget - popsize or restarts >= 5:
             break
         if restarts and not start.valid:
             break
         restarts += 1
         es = cma.CMAEvolutionStrategy(
-            start.base.tolist(),
+            np.r_[start.base[free], np.full(n_dummy, 0.5)].tolist(),
             sigma0 or 2 * step,
             {
-                "bounds": [box.lo.tolist(), box.hi.tolist()],
+                "bounds": [lo.tolist(), hi.tolist()],
                 "seed": int(rng.integers(1, 2**31 - 1)),
                 "popsize": popsize,
                 "verbose": -9,
@@ -312,7 +334,7 @@ def cmaes_search(
         )
         while not es.stop() and evals + popsize <= budget:
             xs = np.array(es.ask())
-            rs = _evaluate_many(problem, xs, executor, None)
+            rs = _evaluate_many(problem, to_bases(xs), executor, None)
             evals += len(rs)
             results.extend(rs)
             es.tell(xs.tolist(), [_penalty(r) for r in rs])

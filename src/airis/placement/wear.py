@@ -3,8 +3,8 @@
 * Eq. 4  W_j = Σ_i |τ_ij ω_ij| Δt_i — mechanical work of joint j with absolute power.
   ``Δt_i`` are trapezoidal weights (t_{i+1} − t_{i−1})/2 (half steps at the two ends),
   which equal the paper's constant Δt on a uniform grid except at the two end samples,
-  where rest-to-rest trajectories have ω = 0 anyway; this keeps the sum exact for
-  non-uniform (user TUM) time stamps.
+  where rest-to-rest trajectories have ω = 0 anyway; on non-uniform (user TUM) time
+  stamps it stays a second-order quadrature of Eq. 3.
 * Eq. 5  w_j = W_j / (τ_mj ω_mj) — relative wear factor with the manufacturer's ratings.
 * Eq. 6  A = mean_j w_j;  Eq. 7  σ = population standard deviation of w_j.
 * Eq. 8  f_f = A/2 + σ/2.
@@ -95,7 +95,7 @@ def joint_work(tau: np.ndarray, omega: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 class WearScore(NamedTuple):
-    """Eqs. 5-8 for one candidate: w (n,), A, σ and f_f (all dimensionless [s])."""
+    """Eqs. 5-8 for one candidate: w (n,), A, σ and f_f, all in [s] (J / (N·m · rad/s))."""
 
     w: np.ndarray
     A: float
@@ -112,5 +112,7 @@ def wear_score(work: np.ndarray, ratings: JointRatings) -> WearScore:
 
 
 def improvement(f_best: float, f_ref: float) -> float:
-    """Eqs. 9/10: 100·(1 − f_f^B / f_f^ref) [%]."""
+    """Eqs. 9/10: 100·(1 − f_f^B / f_f^ref) [%]; NaN when f_f^ref is 0 (nothing to improve)."""
+    if f_ref == 0:
+        return float("nan")
     return 100.0 * (1.0 - f_best / f_ref)
