@@ -102,6 +102,9 @@ def bench_run(run: str, workers: int) -> dict:
     t_col_loop, _ = timeit(col_loop, repeat=3)
     t_cand, s_cand = timeit(lambda: [ev.evaluate(b) for b in sample[:50]], repeat=3)
     per_cand = t_cand / 50
+    valid_bases = [r.base for r in valid[:30]]
+    t_valid, _ = timeit(lambda: [ev.evaluate(b) for b in valid_bases], repeat=3)
+    per_valid = t_valid / len(valid_bases)
     # --- full grid on the local pool
     with LocalExecutor(workers) as ex:
         t0 = time.perf_counter()
@@ -123,6 +126,7 @@ def bench_run(run: str, workers: int) -> dict:
         "collision_loop_ms": 1e3 * t_col_loop,
         "collision_speedup": t_col_loop / t_col,
         "candidate_evals_per_s_1core": 1.0 / per_cand,
+        "valid_candidate_evals_per_s_1core": 1.0 / per_valid,
         "grid_candidates": grid.candidates,
         "grid_valid": len(grid.valid),
         "grid_s": t_grid,
@@ -151,7 +155,9 @@ def bench_run(run: str, workers: int) -> dict:
     )
     print(
         f"candidate evaluations: {row['candidate_evals_per_s_1core']:8.1f} /s on one core "
-        f"(median of 3 x 50, +-{s_cand / t_cand * 100:.0f} %)"
+        f"(median of 3 x 50 grid points, +-{s_cand / t_cand * 100:.0f} %); valid locations "
+        f"only (full IK + limits + collision + dynamics on {traj.n} samples): "
+        f"{row['valid_candidate_evals_per_s_1core']:.1f} /s"
     )
     print(
         f"full grid:             {grid.candidates} candidates, {len(grid.valid)} valid, "

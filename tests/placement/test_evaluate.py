@@ -1,15 +1,19 @@
 """PlacementEvaluator and the searches against independent references.
 
-What each group compares against (none re-runs the code path under test):
+What each group compares against:
 
 * the chosen branch: Pinocchio FK of ``tool0`` on a freshly built model vs the prescribed
   poses (quaternions turned into matrices by SciPy); the URDF's ``<limit>`` tags read with
-  ElementTree; the paper's Table 1 ratings typed in here; ``np.gradient``; a Python loop
+  ElementTree; the paper's Table 1 ratings typed in here; ``np.gradient`` (the documented
+  scheme itself, so this one only checks the wiring; the scheme is checked on exact
+  quadratics in tests/core/test_differentiation.py); a Python loop
   over ``pinocchio.rnea``; Eqs. 4-8 written out here; a collision world built here from
   the URDF with coal primitives and checked sample by sample with
   ``pinocchio.computeCollisions``; MuJoCo's inverse dynamics;
-* the least-wear claim: every IK branch (the set checked complete by a numerical IK from
-  random seeds) scored and collision-checked with the references above;
+* the least-wear claim: every IK branch (enumerated with the same analytic IK and
+  tracking as the evaluator, so branch counts are a self-check, but the set is checked
+  complete by a numerical IK from random seeds) scored and collision-checked with the
+  references above;
 * the reasons: geometric bounds computed from the URDF / DH data, and the references
   above applied to every branch;
 * the searches: a hand-enumerated lattice, other executors, repeated seeded runs and an

@@ -144,6 +144,15 @@ class PlacementResult:
             "imp_A_B": improvement(best.f_f, self.average_f_f),
             "invalid_reasons": self.reasons,
             "elapsed_s": self.elapsed_s,
+            **(
+                {
+                    "statistics_note": "worst, average_f_f, imp_W_B and imp_A_B are over the "
+                    "locations CMA-ES evaluated (clustered near the best), not over all "
+                    "valid locations: compare them with a grid's only with care"
+                }
+                if self.method == "cmaes"
+                else {}
+            ),
             **self.extra,
         }
 
