@@ -9,7 +9,12 @@ Implemented so far (pure functions, tested):
       weights w_i (Eq. 17), the self-collision criterion (Eqs. 19-22) and the product of
       collision weights (Eq. 23), the normalization T_q;
     * :mod:`~airis.mobile_manipulation.task` — the quaternion orientation error (Eqs.
-      31-32) and the task-space law (Eq. 33), the paper's Lissajous path (Sec. 5.4).
+      31-32) and the task-space law (Eq. 33), the paper's Lissajous path (Sec. 5.4);
+    * :mod:`~airis.mobile_manipulation.planner` — the control loop of Eqs. 6-12 with the
+      weights, β and α, on any :class:`airis.core.mobile_manipulator.MobileManipulator`.
+
+Still to do for issue 3: the elliptic arc (Sec. 5.5), coal link-to-platform distances,
+the QP baseline, the CLI, plots and replay, the benchmark and the report section.
 
 ERRATA 01 choices: Eq. 31's scalar part is Δs = s_c s_d + v_dᵀ v_c (the scalar of
 Q_d ⊗ Q_c⁻¹; as printed, aligned quaternions give Δs = −1 and the loop is unstable); Eq. 14's

@@ -20,10 +20,21 @@ The objective F is a named option: ``"mm"`` (Ω_MM, Eq. 15), ``"arm"`` (Ω̂_a),
 from __future__ import annotations
 
 import logging
+import time
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
 import numpy as np
+
+from airis.core.geometry import matrix_to_quat
+from airis.mobile_manipulation.task import TaskTrajectory, orientation_error, task_velocity
+from airis.mobile_manipulation.timing import beta, select_alpha
+from airis.mobile_manipulation.weights import (
+    collision_gradient,
+    joint_limit_gradient,
+    weights_from_gradient,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -144,3 +155,163 @@ def integrate(q: np.ndarray, qdot: np.ndarray, dt: float, differential: bool) ->
             out[1] = y - v / w * (np.cos(th + w * dt) - np.cos(th))
         out[2] = th + w * dt
     return out
+
+
+class _PointPair:
+    """A paper-style self-collision pair: one coordinate of a link point in the platform
+    frame against a fixed plane (Sec. 5.2); d > 0 means clear of the platform."""
+
+    def __init__(self, frame: str, axis: int, plane: float, active_below: float | None):
+        self.frame, self.axis, self.plane, self.active_below = frame, axis, plane, active_below
+
+    def distance_and_gradient(self, robot, q: np.ndarray) -> tuple[float, np.ndarray, bool]:
+        """(d, ∂d/∂q (n,), active) with d = p[axis] − plane in the platform frame (Eq. 22)."""
+        model = robot.model
+        T_w_plat = model.fk(q, "platform")
+        T_w_pt = model.fk(q, self.frame)
+        R = T_w_plat[:3, :3]
+        p = R.T @ (T_w_pt[:3, 3] - T_w_plat[:3, 3])
+        J = R.T @ model.jacobian(q, self.frame, "local_world_aligned")[:3]
+        J[:, :3] = 0.0  # the platform pose moves point and platform together
+        active = self.active_below is None or p[2] < self.active_below
+        return float(p[self.axis] - self.plane), J[self.axis], active
+
+
+def plan(
+    robot,
+    task: TaskTrajectory,
+    q0: np.ndarray,
+    measures: Measures,
+    omega_a_max: float,
+    omega_pa_max: float,
+    options: PlannerOptions | None = None,
+    *,
+    elbow_frame: str = "link_3",
+    wrist_frame: str = "link_6",
+) -> PlanResult:
+    """Run the planner along ``task`` from ``q0`` (Eqs. 6-12, 17-30; see module doc).
+
+    Args:
+        robot: a :class:`airis.core.mobile_manipulator.MobileManipulator`.
+        task: desired end-effector poses and velocities at the control times.
+        q0: start configuration (n,) [m, rad].
+        measures: callback q → (Ω_a, Ω_{p+a}, ∇Ω_a, ∇Ω_{p+a}).
+        omega_a_max: Ω_{a,max} for normalization (Eq. 15).
+        omega_pa_max: Ω_{p+a,max}.
+        options: planner parameters.
+        elbow_frame: model frame of the elbow point (UR5: the elbow joint).
+        wrist_frame: model frame of the wrist point (UR5: the wrist centre).
+    """
+    opt = options or PlannerOptions()
+    n, nu = robot.nq, robot.nu
+    differential = robot.base_kind == "differential"
+    arm_u = slice(nu - (n - 3), nu)  # inputs of the lift + arm joints
+    arm_q = slice(3, n)
+    t = np.asarray(task.t, dtype=float)
+    N = len(t)
+    t_s = float(t[1] - t[0])
+    t_f = float(t[-1] - t[0])
+    t_b = opt.t_b_fraction * t_f
+    pairs: list[_PointPair] = []
+    if opt.self_collision == "paper":
+        pairs = [
+            _PointPair(elbow_frame, 2, opt.elbow_height, None),
+            _PointPair(wrist_frame, 0, opt.wrist_front, opt.wrist_check_height),
+        ]
+    grad_hist: deque[np.ndarray] = deque(maxlen=opt.gradient_window)
+    prev_grads: list[np.ndarray] | None = None
+    out = {k: np.full(N, np.nan) for k in ("ep", "eo", "oa", "opa", "omm", "al", "be", "de", "dw")}
+    Q = np.full((N, n), np.nan)
+    U = np.zeros((N, nu))
+    q = np.asarray(q0, dtype=float).copy()
+    feasible, failure = True, ""
+    t_compute = 0.0
+    k_done = 0
+    for k in range(N):
+        T = robot.fk(q)
+        p_c = T[:3, 3]
+        q_c = matrix_to_quat(T[:3, :3])
+        out["ep"][k] = float(np.linalg.norm(task.p[k] - p_c))
+        out["eo"][k] = float(np.linalg.norm(orientation_error(task.q[k], q_c)))
+        Q[k] = q
+        om_a, om_pa, g_a, g_pa = measures(q)
+        out["oa"][k], out["opa"][k] = om_a, om_pa
+        out["omm"][k] = om_a * om_pa / (omega_a_max * omega_pa_max)
+        k_done = k + 1
+        if k == N - 1:
+            break
+        tic = time.perf_counter()
+        # 1. task velocity (Eq. 33)
+        rdot = task_velocity(task.p[k], task.q[k], task.v[k], task.w[k], p_c, q_c, opt.k_p, opt.k_o)
+        # 2. constraint gradients on the arm joints, smoothed (5-sample moving average)
+        g_jl = joint_limit_gradient(q[arm_q], robot.lower[arm_q], robot.upper[arm_q], opt.gamma)
+        g_col = []
+        dists = []
+        for pair in pairs:
+            d, dd, active = pair.distance_and_gradient(robot, q)
+            dists.append(d)
+            g = (
+                collision_gradient(max(d, 1e-6), dd, opt.rho, opt.c1, opt.c2)[arm_q]
+                if active
+                else np.zeros(n - 3)
+            )
+            g_col.append(g)
+        if pairs:
+            out["de"][k], out["dw"][k] = dists[0], dists[1]
+        grad_hist.append(np.stack([g_jl, *g_col]))
+        grads = list(np.mean(np.stack(grad_hist), axis=0))
+        # 3. weights (Eq. 17, Eq. 23, W = W_Jlim W_Col T_q^-1)
+        w_arm = np.ones(n - 3)
+        for i, g in enumerate(grads):
+            w_arm *= weights_from_gradient(g, None if prev_grads is None else prev_grads[i])
+        prev_grads = grads
+        W = robot.u_max.astype(float).copy()
+        W[arm_u] *= w_arm
+        w_half = np.sqrt(W)
+        # 4. weighted pseudo-inverse with the null-space term (Eq. 12)
+        S = robot.S(q)
+        Jbar = robot.jacobian(q) @ S
+        Jw = Jbar * w_half
+        Jw_pinv = np.linalg.pinv(Jw)
+        u_p = w_half * (Jw_pinv @ rdot)
+        grad_f = objective_gradient(
+            opt.objective, om_a, om_pa, g_a, g_pa, omega_a_max, omega_pa_max
+        )
+        v0 = w_half * (S.T @ grad_f)
+        u_h = w_half * (v0 - Jw_pinv @ (Jw @ v0))
+        # 5. beta and alpha (Eqs. 24-30)
+        b = float(beta(t[k] - t[0], t_f, t_b))
+        choice = select_alpha(u_p, u_h, b, robot.u_max, opt.alpha_s)
+        out["al"][k], out["be"][k] = choice.alpha, b
+        if not choice.feasible:
+            feasible = False
+            failure = (
+                f"step {k} (t = {t[k]:.2f} s): no alpha keeps input {choice.limiting} within "
+                f"its velocity limit (alpha_max {choice.alpha_max:.3g} < alpha_min "
+                f"{choice.alpha_min:.3g}); try a longer t_f"
+            )
+            t_compute += time.perf_counter() - tic
+            break
+        u = u_p + choice.alpha * b * u_h
+        U[k] = u
+        # 6. integrate q' = S u over one step
+        q = integrate(q, S @ u, t_s, differential)
+        t_compute += time.perf_counter() - tic
+    sl = slice(0, k_done)
+    return PlanResult(
+        t=t[sl],
+        q=Q[sl],
+        u=U[sl],
+        position_error=out["ep"][sl],
+        orientation_error=out["eo"][sl],
+        omega_a=out["oa"][sl],
+        omega_pa=out["opa"][sl],
+        omega_mm=out["omm"][sl],
+        alpha=out["al"][sl],
+        beta=out["be"][sl],
+        d_elbow=out["de"][sl],
+        d_wrist=out["dw"][sl],
+        feasible=feasible,
+        failure=failure,
+        us_per_step=1e6 * t_compute / max(1, k_done - 1),
+    )

@@ -75,12 +75,14 @@ def lissajous(
     C: float = 0.27,
     t_f: float = 64.0,
     t_s: float = 0.02,
-    accel_fraction: float = 0.25,
+    accel_fraction: float = 0.1,
 ) -> TaskTrajectory:
     """Sec. 5.4: P_d = P_0 + [A cos(s + π/2), B cos(2(s + π/2) + π/2), C cos(2s) − C].
 
-    s runs 0 → 2π with a trapezoidal ṡ (acceleration phase ``accel_fraction``·t_f: the
-    paper does not give it); the orientation stays Q_0. At s = 0 the offset is
+    s runs 0 → 2π with a trapezoidal ṡ whose acceleration phase lasts
+    ``accel_fraction``·t_f (not given in the paper; with 0.25 the peak tool speed needs
+    more than the platform's v_p ≤ 0.3 m/s and the run becomes infeasible at t ≈ 33 s,
+    with 0.1 it is feasible); the orientation stays Q_0. At s = 0 the offset is
     [0, 0, 0], so the path starts at P_0 (A cos(π/2) = 0, B cos(3π/2) = 0, C − C = 0).
     """
     t = np.arange(0.0, t_f + 0.5 * t_s, t_s)
