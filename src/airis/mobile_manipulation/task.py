@@ -95,3 +95,51 @@ def lissajous(
     v = d_offset * sd[:, None]
     q = np.tile(np.asarray(q0, dtype=float), (len(t), 1))
     return TaskTrajectory(t, p, q, v, np.zeros_like(v))
+
+
+def quintic(t: np.ndarray, t_f: float) -> tuple[np.ndarray, np.ndarray]:
+    """τ(t) = 10x³ − 15x⁴ + 6x⁵ with x = t/t_f, and τ̇: rest to rest with zero acceleration."""
+    x = np.clip(np.asarray(t, dtype=float) / t_f, 0.0, 1.0)
+    return 10 * x**3 - 15 * x**4 + 6 * x**5, (30 * x**2 - 60 * x**3 + 30 * x**4) / t_f
+
+
+def elliptic_arc(
+    p0: np.ndarray,
+    q0: np.ndarray,
+    p_d: np.ndarray,
+    q_d: np.ndarray,
+    *,
+    t_f: float = 20.0,
+    t_s: float = 0.02,
+) -> TaskTrajectory:
+    """Sec. 5.5: a quarter ellipse in x-y from P_0 to P_d, z linear in the angle s.
+
+    The centre is the corner (P_0,x, P_d,y) or (P_d,x, P_0,y) closer to the origin, the
+    semi-axes reach P_0 and P_d, and s sweeps the 90° between them with a fifth-order
+    profile (ERRATA 01 reading: centre (−0.781, −1.0), semi-axes 2.331 and 1.669, 90° → 0°
+    for the paper's poses). The orientation is slerped from Q_0 to Q_d with the same
+    quintic profile — zero angular velocity and acceleration at both ends, the boundary
+    conditions of the paper's quaternion polynomials.
+    """
+    p0, p_d = np.asarray(p0, dtype=float), np.asarray(p_d, dtype=float)
+    corners = [np.array([p0[0], p_d[1]]), np.array([p_d[0], p0[1]])]
+    c = min(corners, key=lambda v: float(np.linalg.norm(v)))
+    s0 = float(np.arctan2(p0[1] - c[1], p0[0] - c[0]))
+    s_d = float(np.arctan2(p_d[1] - c[1], p_d[0] - c[0]))
+    # semi-axes from the two end points (each lies on an axis of the ellipse)
+    A = abs(p_d[0] - c[0]) if abs(np.cos(s_d)) > 0.5 else abs(p0[0] - c[0])
+    B = abs(p0[1] - c[1]) if abs(np.sin(s0)) > 0.5 else abs(p_d[1] - c[1])
+    t = np.arange(0.0, t_f + 0.5 * t_s, t_s)
+    tau, taud = quintic(t, t_f)
+    s = s0 + (s_d - s0) * tau
+    sd = (s_d - s0) * taud
+    m = (p_d[2] - p0[2]) / (s_d - s0)
+    p = np.stack([A * np.cos(s) + c[0], B * np.sin(s) + c[1], m * (s - s0) + p0[2]], axis=1)
+    v = np.stack([-A * np.sin(s) * sd, B * np.cos(s) * sd, m * sd], axis=1)
+    from scipy.spatial.transform import Rotation, Slerp
+
+    rots = Rotation.from_quat(np.stack([q0, q_d]))
+    q = Slerp([0.0, 1.0], rots)(tau).as_quat()
+    rotvec = (rots[1] * rots[0].inv()).as_rotvec()  # world-frame rotation Q_0 → Q_d
+    w = rotvec[None, :] * taud[:, None]
+    return TaskTrajectory(t, p, q, v, w)
