@@ -40,9 +40,12 @@ def handle_errors(fn: Callable) -> Callable:
 
 
 def _register() -> None:
-    from airis.cli import placement, reproduce
+    from airis.cli import mobile_manipulator, placement, reproduce
 
     app.command("placement", help=placement.__doc__)(handle_errors(placement.placement))
+    app.command("mobile-manipulator", help=mobile_manipulator.__doc__)(
+        handle_errors(mobile_manipulator.mobile_manipulator)
+    )
     app.command("reproduce", help=reproduce.__doc__)(handle_errors(reproduce.reproduce))
 
 

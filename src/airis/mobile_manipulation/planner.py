@@ -100,7 +100,8 @@ class PlanResult:
         t: times [s]; q: configurations (N, n); u: inputs (N, δ_m);
         position_error [m], orientation_error [-]: (N,);
         omega_a, omega_pa, omega_mm: manipulabilities (N,);
-        alpha, beta: (N,); d_elbow, d_wrist: self-collision distances (N,) [m];
+        alpha, beta: (N,); d_elbow, d_wrist: self-collision distances (N,) [m]
+        (d_wrist is NaN while the wrist is above the platform and the pair is inactive);
         feasible: whether every step had a valid α;
         failure: message naming the failing step and input (empty if feasible);
         us_per_step: mean compute time of one control step [µs].
@@ -249,7 +250,7 @@ def plan(
         dists = []
         for pair in pairs:
             d, dd, active = pair.distance_and_gradient(robot, q)
-            dists.append(d)
+            dists.append(d if active else np.nan)
             g = (
                 collision_gradient(max(d, 1e-6), dd, opt.rho, opt.c1, opt.c2)[arm_q]
                 if active
@@ -285,8 +286,13 @@ def plan(
         out["al"][k], out["be"][k] = choice.alpha, b
         if not choice.feasible:
             feasible = False
+            platform_inputs = (
+                ["v_p", "omega_p"] if differential else ["xdot_p", "ydot_p", "thetadot_p"]
+            )
+            names = platform_inputs + list(robot.joint_names[3:])
+            which = names[choice.limiting] if 0 <= choice.limiting < len(names) else "?"
             failure = (
-                f"step {k} (t = {t[k]:.2f} s): no alpha keeps input {choice.limiting} within "
+                f"step {k} (t = {t[k]:.2f} s): no alpha keeps input {which} within "
                 f"its velocity limit (alpha_max {choice.alpha_max:.3g} < alpha_min "
                 f"{choice.alpha_min:.3g}); try a longer t_f"
             )

@@ -1,0 +1,69 @@
+"""``airis mobile-manipulator``: JSON keys, CSV output, bad input."""
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from airis.cli.main import app
+from airis.core.trajectory import PoseTrajectory, write_tum
+from airis.mobile_manipulation.run import default_start, scenario
+
+runner = CliRunner()
+
+
+def test_ellipse_json_and_csv(tmp_path):
+    csv = tmp_path / "joints.csv"
+    r = runner.invoke(app, ["mobile-manipulator", "--trajectory", "ellipse", "--json",
+                            "--out", str(csv)])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    for k in ("steps", "feasible", "max_position_error", "max_orientation_error",
+              "limit_violations", "initial", "final", "min", "min_self_collision_distance",
+              "us_per_step"):  # fmt: skip
+        assert k in d
+    for k in ("initial", "final", "min"):
+        assert set(d[k]) >= {"omega_a", "omega_pa", "omega_mm"}
+    assert d["feasible"] and d["limit_violations"] == 0 and d["max_position_error"] < 1e-3
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert data.shape == (d["steps"], 1 + 10 + 9)
+
+
+def test_user_tum_task_follows_the_poses(tmp_path):
+    sc = scenario("ellipse")
+    # the first 4 s of the ellipse as a TUM file, started from the same configuration
+    k = 201
+    traj = PoseTrajectory(sc.task.t[:k], sc.task.p[:k], sc.task.q[:k], name="arc")
+    f = tmp_path / "arc.tum"
+    write_tum(traj, f)
+    start = ",".join(repr(float(x)) for x in default_start("ellipse"))
+    r = runner.invoke(app, ["mobile-manipulator", "--trajectory", str(f), f"--start={start}",
+                            "--json"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["steps"] == k and d["max_position_error"] < 2e-3
+
+
+@pytest.mark.parametrize(
+    "args, what",
+    [
+        (["--start", "1,2,3"], "10 values"),
+        (["--start", "a,b"], "not numbers"),
+        (["--start", "0,0,0,0.5,0,0,0,0,0,0"], "outside"),
+        (["--trajectory", "nope.tum", "--start", "0,0,0,0.1,-0.5,-1,1,-1,-1.5,0"], "nope.tum"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2(args, what):
+    r = runner.invoke(app, ["mobile-manipulator", *args])
+    assert r.exit_code == 2
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and what in lines[0]
+
+
+def test_malformed_tum(tmp_path):
+    f = tmp_path / "bad.tum"
+    f.write_text("0 0 0 0 0 0 0 1\n0.02 0 0 0 0 0 1\n")
+    start = ",".join(repr(float(x)) for x in default_start("lissajous"))
+    r = runner.invoke(app, ["mobile-manipulator", "--trajectory", str(f), f"--start={start}"])
+    assert r.exit_code == 2 and "bad.tum:2" in r.stderr
