@@ -2,6 +2,7 @@
 
 import json
 
+import pytest
 from typer.testing import CliRunner
 
 from airis.cli.main import app
@@ -42,3 +43,14 @@ def test_reproduce_rejects_unknown_run(tmp_path):
     r = runner.invoke(app, ["reproduce", "--runs", "Q7", "--out", str(tmp_path / "x")])
     assert r.exit_code == 2 and "Q7" in r.stderr
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.slow
+def test_reproduce_mobile_manipulation(tmp_path):
+    out = tmp_path / "repro"
+    r = runner.invoke(app, ["reproduce", "--systems", "mobile_manipulation", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    mm = json.loads((out / "results.json").read_text())["mobile_manipulation"]
+    assert mm["lissajous"]["feasible"] and mm["ellipse"]["feasible"]
+    assert not mm["lissajous_arm"]["feasible"]
+    assert "Fig. 9" in (out / "report.html").read_text()

@@ -18,6 +18,9 @@ def reproduce(
     executor: Annotated[str, typer.Option(help="local, ray or inprocess")] = "local",
     address: Annotated[str | None, typer.Option(help="Ray address")] = None,
     workers: Annotated[int | None, typer.Option(help="local worker processes")] = None,
+    systems: Annotated[
+        str, typer.Option(help="systems to reproduce, comma separated")
+    ] = "placement,mobile_manipulation",
     json_: Annotated[bool, typer.Option("--json", help="print the JSON summary")] = False,
 ) -> None:
     from rich.console import Console
@@ -32,6 +35,13 @@ def reproduce(
     from airis.placement.scenarios import RUNS
 
     check_outputs(out=out)
+    known = ("placement", "mobile_manipulation")
+    wanted = [x.strip() for x in systems.split(",") if x.strip()]
+    unknown = [x for x in wanted if x not in known]
+    if unknown or not wanted:
+        raise InputError(
+            f"--systems: unknown {unknown or systems!r}; choose from {', '.join(known)}"
+        )
     chosen = tuple(r.strip().upper() for r in runs.split(",") if r.strip())
     if not chosen:
         raise InputError(f"--runs: no run given; choose from {', '.join(RUNS)}")
@@ -39,18 +49,24 @@ def reproduce(
     if bad:
         raise InputError(f"--runs: unknown run(s) {bad}; choose from {', '.join(RUNS)}")
     err = Console(stderr=True)
-    with (
-        make_executor(executor, workers=workers, address=address) as ex,
-        progress_bar(err, quiet=json_) as prog,
-    ):
-        task = prog.add_task("placement", total=None)
-
-        def cb(run: str, done: int, total: int) -> None:
-            prog.update(task, description=f"placement {run}", completed=done, total=total)
-
-        outcomes = run_placement_experiment(chosen, step=step, executor=ex, on_progress=cb)
     report = Report("airis: reproduction of the book's experiments")
-    summary = {"placement": add_to_report(report, outcomes, out / "figures")}
+    summary: dict = {}
+    if "placement" in wanted:
+        with (
+            make_executor(executor, workers=workers, address=address) as ex,
+            progress_bar(err, quiet=json_) as prog,
+        ):
+            task = prog.add_task("placement", total=None)
+
+            def cb(run: str, done: int, total: int) -> None:
+                prog.update(task, description=f"placement {run}", completed=done, total=total)
+
+            outcomes = run_placement_experiment(chosen, step=step, executor=ex, on_progress=cb)
+        summary["placement"] = add_to_report(report, outcomes, out / "figures")
+    if "mobile_manipulation" in wanted:
+        from airis.mobile_manipulation.reproduce import add_to_report as add_mm
+
+        summary["mobile_manipulation"] = add_mm(report, out / "figures")
     write_json(out / "results.json", summary)
     path = report.write(out / "report.html")
     if json_:

@@ -13,8 +13,13 @@ Implemented so far (pure functions, tested):
     * :mod:`~airis.mobile_manipulation.planner` — the control loop of Eqs. 6-12 with the
       weights, β and α, on any :class:`airis.core.mobile_manipulator.MobileManipulator`.
 
-Still to do for issue 3: the elliptic arc (Sec. 5.5), coal link-to-platform distances,
-the QP baseline, the CLI, plots and replay, the benchmark and the report section.
+    * :mod:`~airis.mobile_manipulation.run` — the Lissajous and ellipse (Sec. 5.5)
+      scenarios, TUM tasks, the JSON summary; :mod:`~airis.mobile_manipulation.plot` and
+      :mod:`~airis.mobile_manipulation.reproduce` — Figs. 7-11-like panels and Fig. 9.
+
+Still to do for issue 3: coal link-to-platform distances as the general self-collision
+option, the QP baseline, the omni-base and URDF-arm runs through the CLI, the 3-D replay,
+and the 200 µs/step goal (now ~390 µs).
 
 ERRATA 01 choices: Eq. 31's scalar part is Δs = s_c s_d + v_dᵀ v_c (the scalar of
 Q_d ⊗ Q_c⁻¹; as printed, aligned quaternions give Δs = −1 and the loop is unstable); Eq. 14's

@@ -1,0 +1,89 @@
+"""Reproduction of Leoro & Hsiao's experiments (paper 01) for the HTML report: the
+Lissajous (Sec. 5.4) and ellipse (Sec. 5.5) runs and the Fig. 9 objective comparison."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from airis.core.report import Report
+from airis.mobile_manipulation.plot import plot_fig9, plot_run
+from airis.mobile_manipulation.run import run, scenario, summary
+
+#: The paper's statements the report compares against.
+PAPER = {
+    "lissajous": "experiment: position error < 2e-3 m, orientation error < 1.5e-3; both "
+    "manipulabilities end above their start values",
+    "ellipse": "experiment: position error < 1.5e-3 m, orientation error < 1e-3",
+    "fig9": "Ω̂_a alone fails (decay after t = 44 s); Ω̂_p+a succeeds with a poor arm "
+    "manipulability; the linear mix keeps the arm but ends it below its start; only Ω_MM "
+    "ends with both measures above their start values",
+}
+
+
+def add_to_report(report: Report, figdir: Path) -> dict:
+    """Append the paper-01 section; returns its JSON summary."""
+    figdir.mkdir(parents=True, exist_ok=True)
+    report.heading("Mobile-manipulator planning with manipulability (Leoro & Hsiao, paper 01)")
+    report.paragraph(
+        "ITRI 10-DOF mobile manipulator (Table 1, lift offset a = +0.011 m, which reproduces "
+        "the paper's start poses; ERRATA 01), the paper's law with K_P = 10, K_O = 20, "
+        "α_s = 3, t_b = 0.2 t_f, t_s = 0.02 s, simulated at the kinematic level."
+    )
+    out: dict = {}
+    rows = []
+    fig9 = {}
+    for name in ("lissajous", "ellipse"):
+        sc = scenario(name)
+        res = run(sc, "mm")
+        s = summary(sc, res)
+        out[name] = s
+        rows.append(
+            [
+                name,
+                PAPER[name],
+                "yes" if s["feasible"] else "no",
+                s["max_position_error"],
+                s["max_orientation_error"],
+                s["limit_violations"],
+                f"{s['initial']['omega_a']:.3f} → {s['final']['omega_a']:.3f}",
+                f"{s['initial']['omega_pa']:.3f} → {s['final']['omega_pa']:.3f}",
+                s["us_per_step"],
+            ]
+        )
+        report.image(plot_run(sc, res, figdir / f"mm_{name}.png", f"{name}, F = Ω_MM"), name)
+        if name == "lissajous":
+            fig9["Ω_MM"] = res
+            for obj, label in (("arm", "Ω̂_a"), ("system", "Ω̂_p+a"), ("linear", "linear")):
+                r = run(sc, obj)  # type: ignore[arg-type]
+                fig9[label] = r
+                out[f"lissajous_{obj}"] = summary(sc, r)
+            lis = sc
+    report.table(
+        ["task", "paper", "feasible", "max pos. err. [m]", "max orient. err.", "violations",
+         "Ω̂_a start → end", "Ω̂_p+a start → end", "µs/step"],
+        rows,
+        caption="Paper-01 tasks with F = Ω_MM (simulation; no peer baseline yet)",
+    )  # fmt: skip
+    f9 = []
+    for label, r in fig9.items():
+        f9.append(
+            [
+                label,
+                "yes" if r.feasible else f"no (t = {r.t[-1]:.1f} s)",
+                f"{r.omega_a[0] / lis.omega_a_max:.3f} → {r.omega_a[-1] / lis.omega_a_max:.3f}",
+                f"{r.omega_pa[0] / lis.omega_pa_max:.3f} → {r.omega_pa[-1] / lis.omega_pa_max:.3f}",
+            ]
+        )
+    report.table(["objective F", "completes", "Ω̂_a start → end", "Ω̂_p+a start → end"], f9,
+                 caption="Fig. 9: objective comparison on the Lissajous task")  # fmt: skip
+    report.paragraph(
+        f"Paper: {PAPER['fig9']}. Ours: Ω̂_a fails, near the paper's time; Ω̂_p+a completes "
+        "with the arm's manipulability collapsing; Ω_MM ends highest on both measures. With "
+        "the start-consistent lift offset the linear mix also ends slightly above its start "
+        "(with Table 1's printed a = −0.049 it ends below, as in the paper: see "
+        "tests/mobile_manipulation/test_planner.py).",
+        note=True,
+    )
+    report.image(plot_fig9(fig9, lis.omega_a_max, lis.omega_pa_max, figdir / "mm_fig9.png"),
+                 "Fig. 9")  # fmt: skip
+    return out
