@@ -34,3 +34,17 @@ def test_objective_gradients():
     )
     with pytest.raises(ValueError, match="objective"):
         PlannerOptions(objective="speed")  # type: ignore[arg-type]
+
+
+def test_quat_from_matrix_matches_scipy():
+    from scipy.spatial.transform import Rotation
+
+    from airis.mobile_manipulation.planner import quat_from_matrix
+
+    rots = Rotation.random(200, random_state=3)
+    special = Rotation.from_euler("xyz", [[np.pi, 0, 0], [0, np.pi, 0], [0, 0, np.pi], [0, 0, 0]])
+    for r in [*rots, *special]:
+        ref = r.as_quat(canonical=True)
+        got = quat_from_matrix(r.as_matrix())
+        assert np.allclose(got, ref, atol=1e-12) or np.allclose(got, -ref, atol=1e-12)
+        assert got[3] >= 0

@@ -27,7 +27,6 @@ from typing import Literal, Protocol
 
 import numpy as np
 
-from airis.core.geometry import matrix_to_quat
 from airis.mobile_manipulation.task import TaskTrajectory, orientation_error, task_velocity
 from airis.mobile_manipulation.timing import beta, select_alpha
 from airis.mobile_manipulation.weights import (
@@ -144,6 +143,27 @@ def objective_gradient(
     return (om_a * g_pa + om_pa * g_a) / (om_pa_max * om_a_max)  # Eq. 16
 
 
+def quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    """xyzw quaternion of one rotation matrix (Shepperd's method; w ≥ 0), without the
+    per-call overhead of scipy's batch conversion."""
+    m = R
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = np.array([(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s,
+                      0.25 * s])  # fmt: skip
+    else:
+        i = int(np.argmax([m[0, 0], m[1, 1], m[2, 2]]))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
+        q = np.empty(4)
+        q[i] = 0.25 * s
+        q[j] = (m[j, i] + m[i, j]) / s
+        q[k] = (m[k, i] + m[i, k]) / s
+        q[3] = (m[k, j] - m[j, k]) / s
+    return q if q[3] >= 0 else -q
+
+
 def integrate(q: np.ndarray, qdot: np.ndarray, dt: float, differential: bool) -> np.ndarray:
     """Advance q by one step: the platform as an exact unicycle arc, the rest by Euler."""
     out = q + qdot * dt
@@ -229,9 +249,10 @@ def plan(
     t_compute = 0.0
     k_done = 0
     for k in range(N):
+        tic = time.perf_counter()  # one control step: sensing (FK, measures) to command
         T = robot.fk(q)
         p_c = T[:3, 3]
-        q_c = matrix_to_quat(T[:3, :3])
+        q_c = quat_from_matrix(T[:3, :3])
         out["ep"][k] = float(np.linalg.norm(task.p[k] - p_c))
         out["eo"][k] = float(np.linalg.norm(orientation_error(task.q[k], q_c)))
         Q[k] = q
@@ -241,7 +262,6 @@ def plan(
         k_done = k + 1
         if k == N - 1:
             break
-        tic = time.perf_counter()
         # 1. task velocity (Eq. 33)
         rdot = task_velocity(task.p[k], task.q[k], task.v[k], task.w[k], p_c, q_c, opt.k_p, opt.k_o)
         # 2. constraint gradients on the arm joints, smoothed (5-sample moving average)
