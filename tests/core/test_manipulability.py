@@ -289,3 +289,20 @@ def test_measureset_and_maximum_errors(itri, maxima):
     ms = MeasureSet.from_optimization(itri, seed=3, restarts=4)
     assert ms.omega_a_max == pytest.approx(maxima[0].value, rel=1e-8)
     assert ms.omega_pa_max == pytest.approx(maxima[1].value, rel=1e-8)
+
+
+def test_shared_kinematics_equal_the_separate_calls():
+    robot = itri_mobile_manipulator()
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q = robot.random_configuration(rng)
+        k = robot.differential_kinematics(q)
+        np.testing.assert_allclose(k.J_bar, robot.reduced_jacobian(q), atol=1e-14)
+        np.testing.assert_allclose(k.J_a, robot.arm_jacobian(q), atol=1e-14)
+        np.testing.assert_allclose(k.dJ_bar, robot.reduced_jacobian_derivatives(q), atol=1e-14)
+        np.testing.assert_allclose(k.dJ_a, robot.arm_jacobian_derivatives(q), atol=1e-14)
+        m = manipulabilities(robot, q)
+        a, pa = arm_manipulability(robot, q), system_manipulability(robot, q)
+        assert m.omega_a == a.value and m.omega_pa == pa.value
+        np.testing.assert_allclose(m.grad_a, a.gradient, atol=1e-14)
+        np.testing.assert_allclose(m.grad_pa, pa.gradient, atol=1e-14)

@@ -248,10 +248,18 @@ def system_manipulability(robot: MobileManipulator, q: ArrayLike) -> ValueGradie
 
 
 def manipulabilities(robot: MobileManipulator, q: ArrayLike) -> ArmSystemMeasures:
-    """``(Ω_a, Ω_{p+a}, ∇_q Ω_a, ∇_q Ω_{p+a})`` at ``q`` (the planner's measure callback)."""
-    a = arm_manipulability(robot, q)
-    pa = system_manipulability(robot, q)
-    return ArmSystemMeasures(a.value, pa.value, a.gradient, pa.gradient)
+    """``(Ω_a, Ω_{p+a}, ∇_q Ω_a, ∇_q Ω_{p+a})`` at ``q`` (the planner's measure callback).
+
+    Same values as :func:`arm_manipulability` and :func:`system_manipulability`, from one
+    shared Jacobian and Hessian.
+    """
+    k = _check_robot(robot).differential_kinematics(q)
+    return ArmSystemMeasures(
+        manipulability(k.J_a),
+        manipulability(k.J_bar),
+        manipulability_gradient(k.J_a, k.dJ_a),
+        manipulability_gradient(k.J_bar, k.dJ_bar),
+    )
 
 
 def _positive(name: str, value: float) -> float:

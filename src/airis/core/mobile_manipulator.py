@@ -45,7 +45,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -106,6 +106,22 @@ def _skew(w: np.ndarray) -> np.ndarray:
 def _limit(value: float) -> float:
     """Pinocchio's ±max-double "unbounded" position limit as ±inf."""
     return math.copysign(math.inf, value) if abs(value) >= 0.5 * _BIG else float(value)
+
+
+class DifferentialKinematics(NamedTuple):
+    """Jacobians at one configuration (see :meth:`MobileManipulator.differential_kinematics`).
+
+    Attributes:
+        J: (6, n) end-effector Jacobian; J_bar: (6, δ_m) reduced Jacobian J S (Eq. 5);
+        J_a: (6, n_a) arm Jacobian in the arm base frame; dJ_bar: (n, 6, δ_m) and
+        dJ_a: (n, 6, n_a) their derivatives with respect to each q_i.
+    """
+
+    J: np.ndarray
+    J_bar: np.ndarray
+    J_a: np.ndarray
+    dJ_bar: np.ndarray
+    dJ_a: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -364,9 +380,12 @@ class MobileManipulator:
         move the arm base, ``∂R/∂q_i = [ω_i]× R``.
         """
         jac, r = self._jacobian_and_base_rotation(self._check_q(q))
+        return self._arm_derivatives(jac, r, self._hessian(jac))
+
+    def _arm_derivatives(self, jac: np.ndarray, r: np.ndarray, hess: np.ndarray) -> np.ndarray:
         cols = list(self.arm_joint_indices)
         sub = jac[:, cols]
-        dj = self._hessian(jac)[:, :, cols]
+        dj = hess[:, :, cols]
         out = np.empty_like(dj)
         for i in range(self.nq):
             di = dj[i]
@@ -375,6 +394,23 @@ class MobileManipulator:
                 di = di - np.vstack([wx @ sub[:3], wx @ sub[3:]])
             out[i] = np.vstack([r.T @ di[:3], r.T @ di[3:]])
         return out
+
+    def differential_kinematics(self, q: ArrayLike) -> DifferentialKinematics:
+        """J, J̄, J_a and the derivatives of J̄ and J_a from one Jacobian and one Hessian
+        (what :meth:`reduced_jacobian`, :meth:`arm_jacobian` and their ``_derivatives``
+        return one by one, without recomputing the shared parts)."""
+        q = self._check_q(q)
+        jac, r = self._jacobian_and_base_rotation(q)
+        hess = self._hessian(jac)
+        S = self.S(q)
+        sub = jac[:, list(self.arm_joint_indices)]
+        return DifferentialKinematics(
+            J=jac,
+            J_bar=jac @ S,
+            J_a=np.vstack([r.T @ sub[:3], r.T @ sub[3:]]),
+            dJ_bar=hess @ S + jac @ self.dS(q),
+            dJ_a=self._arm_derivatives(jac, r, hess),
+        )
 
 
 # ----- builders ----------------------------------------------------------------------------

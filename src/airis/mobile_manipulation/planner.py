@@ -185,10 +185,12 @@ class _PointPair:
     def __init__(self, frame: str, axis: int, plane: float, active_below: float | None):
         self.frame, self.axis, self.plane, self.active_below = frame, axis, plane, active_below
 
-    def distance_and_gradient(self, robot, q: np.ndarray) -> tuple[float, np.ndarray, bool]:
-        """(d, ∂d/∂q (n,), active) with d = p[axis] − plane in the platform frame (Eq. 22)."""
+    def distance_and_gradient(
+        self, robot, q: np.ndarray, T_w_plat: np.ndarray
+    ) -> tuple[float, np.ndarray, bool]:
+        """(d, ∂d/∂q (n,), active) with d = p[axis] − plane in the platform frame (Eq. 22);
+        ``T_w_plat`` is the platform pose at q."""
         model = robot.model
-        T_w_plat = model.fk(q, "platform")
         T_w_pt = model.fk(q, self.frame)
         R = T_w_plat[:3, :3]
         p = R.T @ (T_w_pt[:3, 3] - T_w_plat[:3, 3])
@@ -268,8 +270,9 @@ def plan(
         g_jl = joint_limit_gradient(q[arm_q], robot.lower[arm_q], robot.upper[arm_q], opt.gamma)
         g_col = []
         dists = []
+        T_w_plat = robot.model.fk(q, "platform") if pairs else None
         for pair in pairs:
-            d, dd, active = pair.distance_and_gradient(robot, q)
+            d, dd, active = pair.distance_and_gradient(robot, q, T_w_plat)
             dists.append(d if active else np.nan)
             g = (
                 collision_gradient(max(d, 1e-6), dd, opt.rho, opt.c1, opt.c2)[arm_q]
