@@ -24,6 +24,7 @@ from airis.core.dh import (
     build_model,
     dh_transform,
 )
+from airis.core.mobile_manipulator import itri_dh_table as paper01_table
 from airis.core.robot import load_example_robot
 from airis.errors import InputError
 
@@ -355,37 +356,6 @@ def test_ur_tables_are_read_only_and_limited():
 
 
 # ----- tables from the papers ---------------------------------------------------------------
-def paper01_table(a_zpj: float = -0.049) -> DHTable:
-    """Paper 01 Table 1 (ITRI mobile manipulator) with Table 2's limits."""
-    arm_limits = [(-1.7453, 0.0175), (-PI / 2, 0.4363), (0.0, PI)] + [(-2 * PI, 2 * PI)] * 3
-    arm = [
-        (0.0, PI / 2, 0.08916, PI),
-        (-0.425, 0.0, 0.0, 0.0),
-        (-0.39225, 0.0, 0.0, 0.0),
-        (0.0, PI / 2, 0.1093, 0.0),
-        (0.0, -PI / 2, 0.09465, 0.0),
-        (0.0, 0.0, 0.0823, 0.0),
-    ]
-    rows = [
-        DHRow(a=0.0, alpha=0.0, d=0.0, theta=0.0, name="theta_p", velocity=PI / 2),
-        DHRow(
-            a=a_zpj,
-            alpha=0.0,
-            d=0.5562,
-            theta=0.0,
-            joint="prismatic",
-            name="z_pj",
-            lower=0.0,
-            upper=0.25,
-            velocity=0.025,
-        ),
-    ] + [
-        DHRow(a=a, alpha=al, d=d, theta=th, name=f"q_a{i + 1}", lower=lo, upper=hi, velocity=PI)
-        for i, ((a, al, d, th), (lo, hi)) in enumerate(zip(arm, arm_limits, strict=True))
-    ]
-    return DHTable(rows=rows, name="itri_nmm")
-
-
 #: (x_p, y_p, θ_p, z_pj, P_0, Q_0 as (w, x, y, z)) of Sections 5.4 and 5.5 of paper 01.
 PAPER01_STARTS = [
     (-0.1, -0.13, -PI / 2, 0.2, (-0.009, -0.6491, 0.9884), (0.0, 0.0, 1.0, 0.0)),

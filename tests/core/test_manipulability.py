@@ -27,33 +27,14 @@ from airis.core.manipulability import (
 )
 from airis.core.mobile_manipulator import MobileManipulator, itri_mobile_manipulator
 from airis.errors import InputError
+from tests.core.mm_reference import PAPER01_QA, central_difference
 
 PI = math.pi
-PAPER01_QA = np.deg2rad([0.0, -80.0, 110.0, -120.0, -90.0, 0.0])
-
-
-def central_difference(f, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
-    out = []
-    for i in range(q.size):
-        dq = np.zeros_like(q)
-        dq[i] = eps
-        out.append((f(q + dq) - f(q - dq)) / (2 * eps))
-    return np.array(out)
 
 
 def assert_gradient_close(analytic: np.ndarray, numeric: np.ndarray, rel: float = 1e-5) -> None:
     scale = max(np.linalg.norm(numeric), 1e-300)
     assert np.linalg.norm(analytic - numeric) <= rel * scale, (analytic, numeric)
-
-
-@pytest.fixture(scope="module")
-def itri() -> MobileManipulator:
-    return itri_mobile_manipulator()
-
-
-@pytest.fixture(scope="module")
-def itri_omni() -> MobileManipulator:
-    return itri_mobile_manipulator("omni")
 
 
 @pytest.fixture(scope="module")

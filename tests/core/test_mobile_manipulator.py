@@ -25,9 +25,9 @@ from airis.core.mobile_manipulator import (
 )
 from airis.core.robot import RobotModel, example_robot_urdf, load_urdf
 from airis.errors import InputError, RobotModelError
+from tests.core.mm_reference import PAPER01_QA, central_difference
 
 PI = math.pi
-PAPER01_QA = np.deg2rad([0.0, -80.0, 110.0, -120.0, -90.0, 0.0])
 
 
 # ----- independent references ------------------------------------------------------------
@@ -60,16 +60,6 @@ def platform_pose(x: float, y: float, theta: float) -> np.ndarray:
     return t
 
 
-def central_difference(f, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
-    """(n, ...) stack of (f(q + eps e_i) - f(q - eps e_i)) / (2 eps)."""
-    out = []
-    for i in range(q.size):
-        dq = np.zeros_like(q)
-        dq[i] = eps
-        out.append((f(q + dq) - f(q - dq)) / (2 * eps))
-    return np.array(out)
-
-
 def twist_from_poses(tp: np.ndarray, tm: np.ndarray, t0: np.ndarray, eps: float) -> np.ndarray:
     """[v; ω] (world axes, origin at the frame) from poses at q ± eps."""
     v = (tp[:3, 3] - tm[:3, 3]) / (2 * eps)
@@ -78,16 +68,6 @@ def twist_from_poses(tp: np.ndarray, tm: np.ndarray, t0: np.ndarray, eps: float)
 
 
 # ----- fixtures ---------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def itri() -> MobileManipulator:
-    return itri_mobile_manipulator()
-
-
-@pytest.fixture(scope="module")
-def itri_omni() -> MobileManipulator:
-    return itri_mobile_manipulator("omni")
-
-
 MOUNT = platform_pose(0.12, -0.05, 0.3) @ trans(0.0, 0.0, 0.42)
 
 
