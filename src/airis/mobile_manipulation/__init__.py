@@ -19,7 +19,7 @@ Implemented so far (pure functions, tested):
 
 Still to do for issue 3: coal link-to-platform distances as the general self-collision
 option, the QP baseline, the omni-base and URDF-arm runs through the CLI, the 3-D replay,
-and the 200 µs/step goal (now ~1.4 ms, mostly the manipulability gradients).
+and the 200 µs/step goal (now ~1.0 ms, mostly the manipulability gradients).
 
 ERRATA 01 choices: Eq. 31's scalar part is Δs = s_c s_d + v_dᵀ v_c (the scalar of
 Q_d ⊗ Q_c⁻¹; as printed, aligned quaternions give Δs = −1 and the loop is unstable); Eq. 14's
