@@ -67,3 +67,40 @@ def test_malformed_tum(tmp_path):
     start = ",".join(repr(float(x)) for x in default_start("lissajous"))
     r = runner.invoke(app, ["mobile-manipulator", "--trajectory", str(f), f"--start={start}"])
     assert r.exit_code == 2 and "bad.tum:2" in r.stderr
+
+
+def test_qp_controller_with_plots(tmp_path):
+    r = runner.invoke(app, ["mobile-manipulator", "--trajectory", "ellipse", "--controller",
+                            "qp", "--plot", str(tmp_path / "figs"), "--json"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["controller"] == "qp" and d["feasible"] and d["limit_violations"] == 0
+    assert d["qp_median_ms"] > 0 and d["min_limit_margin"] > 0
+    assert (tmp_path / "figs" / "run.png").stat().st_size > 10_000
+    assert "<canvas" in (tmp_path / "figs" / "replay.html").read_text()
+
+
+def test_urdf_arm_on_an_omni_base():
+    r = runner.invoke(app, ["mobile-manipulator", "--trajectory", "ellipse", "--arm", "ur5",
+                            "--base", "omni", "--json"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["robot"] == {"arm": "ur5", "base": "omni", "nq": 9, "nu": 9}
+    assert d["feasible"] and d["limit_violations"] == 0 and d["max_position_error"] < 1e-3
+    assert d["self_collision_pairs"][0] == "shoulder_lift_joint"  # coal by default
+
+
+@pytest.mark.parametrize(
+    "args, what",
+    [
+        (["--arm", "nope.urdf"], "nope.urdf"),
+        (["--arm", "ur5", "--start", "0,0,0,0.1,0,0,0,0,0,0"], "9 values"),
+        (["--arm", "ur5", "--self-collision", "paper"], "ITRI robot only"),
+        (["--plot", __file__], "must be a folder"),
+    ],
+)
+def test_bad_robot_options(args, what):
+    r = runner.invoke(app, ["mobile-manipulator", "--trajectory", "ellipse", *args])
+    assert r.exit_code == 2, r.output
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and what in lines[0]

@@ -20,6 +20,18 @@ class ObjectiveName(StrEnum):
 
 class Controller(StrEnum):
     paper = "paper"
+    qp = "qp"
+
+
+class Base(StrEnum):
+    differential = "differential"
+    omni = "omni"
+
+
+class SelfCollision(StrEnum):
+    paper = "paper"
+    coal = "coal"
+    none = "none"
 
 
 def mobile_manipulator(
@@ -33,11 +45,30 @@ def mobile_manipulator(
     objective: Annotated[ObjectiveName, typer.Option(help="manipulability objective F")] = (
         ObjectiveName.mm
     ),
-    controller: Annotated[Controller, typer.Option(help="the paper's law")] = Controller.paper,
+    controller: Annotated[
+        Controller, typer.Option(help="paper: the paper's law; qp: QP resolved-rate baseline")
+    ] = Controller.paper,
+    base: Annotated[Base, typer.Option(help="platform kind")] = Base.differential,
+    arm: Annotated[
+        str, typer.Option(help="itri (paper's lift + UR5), ur5 (URDF), or a URDF file")
+    ] = "itri",
+    ee_frame: Annotated[
+        str | None, typer.Option(help="end-effector frame of a URDF arm (default tool0)")
+    ] = None,
+    self_collision: Annotated[
+        SelfCollision | None,
+        typer.Option(
+            help="paper pairs, coal body-to-platform distances, or none "
+            "(default: paper for itri, coal for a URDF arm)"
+        ),
+    ] = None,
     a_zpj: Annotated[
         float, typer.Option(help="lift DH offset a [m] (+0.011 fits the paper's starts)")
     ] = 0.011,
     out: Annotated[Path | None, typer.Option(help="write t, q, u per step as CSV")] = None,
+    plot: Annotated[
+        Path | None, typer.Option(help="folder for run.png and replay.html (3-D replay)")
+    ] = None,
     json_: Annotated[bool, typer.Option("--json", help="print a JSON result")] = False,
 ) -> None:
     from rich.console import Console
@@ -45,16 +76,30 @@ def mobile_manipulator(
 
     from airis.core.results import atomic_write, dumps
     from airis.errors import InputError
-    from airis.mobile_manipulation.run import parse_start, run, scenario, summary
+    from airis.mobile_manipulation.run import RobotSpec, parse_start, run, scenario, summary
 
     if out is not None and (out.is_dir() or not out.parent.is_dir()):
         raise InputError("--out must be a file in an existing folder", path=out)
-    q_start = parse_start(start) if start is not None else None
-    sc = scenario(trajectory, q_start, a_zpj=a_zpj)
-    res = run(sc, objective.value)  # type: ignore[arg-type]
+    if plot is not None and plot.exists() and not plot.is_dir():
+        raise InputError("--plot must be a folder", path=plot)
+    spec = RobotSpec(arm=arm, base=base.value, a_zpj=a_zpj, ee_frame=ee_frame)
+    robot = spec.build()
+    q_start = parse_start(start, robot.nq) if start is not None else None
+    sc = scenario(trajectory, q_start, spec=spec)
+    mode = self_collision.value if self_collision is not None else None
+    res = run(sc, objective.value, controller.value, mode)  # type: ignore[arg-type]
     result = summary(sc, res)
     result["objective"] = objective.value
     result["controller"] = controller.value
+    if plot is not None:
+        from airis.mobile_manipulation.plot import plot_run, write_replay_html
+
+        plot.mkdir(parents=True, exist_ok=True)
+        label = f"{sc.name}: {controller.value} controller, F = {objective.value}"
+        result["plots"] = [
+            str(plot_run(sc, res, plot / "run.png", label)),
+            str(write_replay_html(sc, res, plot / "replay.html", label)),
+        ]
     if out is not None:
         import numpy as np
 
@@ -66,7 +111,7 @@ def mobile_manipulator(
     if json_:
         typer.echo(dumps(result))
     else:
-        t = Table(title=f"{sc.name}: objective {objective.value}")
+        t = Table(title=f"{sc.name}: {controller.value} controller, objective {objective.value}")
         t.add_column("quantity")
         t.add_column("value", justify="right")
         rows = [
@@ -77,6 +122,10 @@ def mobile_manipulator(
             ("limit violations", str(result["limit_violations"])),
             ("Omega_a initial/final/min", _triple(result, "omega_a")),
             ("Omega_p+a initial/final/min", _triple(result, "omega_pa")),
+            ("min self-collision distance (m)", _num(result["min_self_collision_distance"])),
+            ("min joint-limit margin", f"{result['min_limit_margin']:.4f} "
+             f"({result['min_limit_margin_joint']})"),
+            ("max |u| / u_max", f"{result['max_input_ratio']:.3f}"),
             ("us per control step", f"{result['us_per_step']:.0f}"),
         ]  # fmt: skip
         for k, v in rows:
@@ -84,6 +133,10 @@ def mobile_manipulator(
         Console().print(t)
     if not result["feasible"]:
         raise typer.Exit(1)
+
+
+def _num(x: float | None) -> str:
+    return "-" if x is None else f"{x:.4f}"
 
 
 def _triple(result: dict, key: str) -> str:

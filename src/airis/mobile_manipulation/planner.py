@@ -27,6 +27,12 @@ from typing import Literal, Protocol
 
 import numpy as np
 
+from airis.core.self_collision import (
+    ITRI_CAPSULE_RADII,
+    ITRI_PLATFORM_BOX,
+    PlatformBox,
+    PlatformClearance,
+)
 from airis.mobile_manipulation.task import TaskTrajectory, orientation_error, task_velocity
 from airis.mobile_manipulation.timing import beta, select_alpha
 from airis.mobile_manipulation.weights import (
@@ -61,7 +67,13 @@ class PlannerOptions:
         gamma: γ of the joint-limit criterion (Eq. 18; not given in the paper).
         rho, c1, c2: self-collision criterion parameters (Eq. 20).
         gradient_window: moving-average window of the constraint gradients [samples].
-        self_collision: ``"paper"`` (elbow/wrist distances of Sec. 5.2) or ``"none"``.
+        self_collision: ``"paper"`` (elbow/wrist distances of Sec. 5.2), ``"coal"`` (the
+            distances of every arm body capsule to the platform box, from coal: see
+            :mod:`airis.core.self_collision`) or ``"none"``.
+        platform_box: (lower, upper) corners of the platform box in the platform frame [m]
+            for ``"coal"`` (default: the ITRI reconstruction).
+        capsule_radii: capsule radius per arm body for ``"coal"`` [m].
+        collision_skip: arm bodies next to the platform not checked by ``"coal"``.
         elbow_height: elbow clearance plane above the platform frame [m] (Sec. 5.2: 0.5).
         wrist_front: wrist clearance plane ahead of the platform frame [m] (0.37).
         wrist_check_height: the wrist pair is active only below this height [m] (0.5).
@@ -77,7 +89,10 @@ class PlannerOptions:
     c1: float = 50.0
     c2: float = 1.0
     gradient_window: int = 5
-    self_collision: Literal["paper", "none"] = "paper"
+    self_collision: Literal["paper", "coal", "none"] = "paper"
+    platform_box: tuple[tuple[float, float, float], tuple[float, float, float]] = ITRI_PLATFORM_BOX
+    capsule_radii: tuple[float, ...] = ITRI_CAPSULE_RADII
+    collision_skip: int = 2
     elbow_height: float = 0.5
     wrist_front: float = 0.37
     wrist_check_height: float = 0.5
@@ -89,6 +104,8 @@ class PlannerOptions:
             raise ValueError("t_b_fraction must be in (0, 0.5]")
         if self.gradient_window < 1:
             raise ValueError("gradient_window must be >= 1")
+        if self.self_collision not in ("paper", "coal", "none"):
+            raise ValueError(f"self_collision must be paper, coal or none: {self.self_collision}")
 
 
 @dataclass
@@ -99,8 +116,10 @@ class PlanResult:
         t: times [s]; q: configurations (N, n); u: inputs (N, δ_m);
         position_error [m], orientation_error [-]: (N,);
         omega_a, omega_pa, omega_mm: manipulabilities (N,);
-        alpha, beta: (N,); d_elbow, d_wrist: self-collision distances (N,) [m]
-        (d_wrist is NaN while the wrist is above the platform and the pair is inactive);
+        alpha, beta: (N,); d_elbow, d_wrist: the paper's self-collision distances (N,) [m]
+        (NaN while a pair is inactive, e.g. the wrist above the platform, or not used);
+        distances: every evaluated self-collision distance (N, m) [m], named by
+        distance_names (the paper's pairs or coal's arm bodies);
         feasible: whether every step had a valid α;
         failure: message naming the failing step and input (empty if feasible);
         us_per_step: mean compute time of one control step [µs].
@@ -122,6 +141,13 @@ class PlanResult:
     failure: str = ""
     us_per_step: float = 0.0
     extra: dict = field(default_factory=dict)
+    distances: np.ndarray | None = None
+    distance_names: tuple[str, ...] = ()
+
+
+def _column(D: np.ndarray, names: tuple[str, ...], name: str) -> np.ndarray:
+    """One pair's distances (NaN when the pair is not evaluated)."""
+    return D[:, names.index(name)] if name in names else np.full(len(D), np.nan)
 
 
 def objective_gradient(
@@ -200,6 +226,54 @@ class _PointPair:
         return float(p[self.axis] - self.plane), J[self.axis], active
 
 
+class CollisionPairs:
+    """The self-collision distances a controller keeps positive (Sec. 4.2.2): the paper's
+    elbow/wrist pairs, coal's body-to-platform clearances, or none.
+
+    Calling it at q returns ``[(d, ∂d/∂q, active), ...]``, one entry per pair.
+    """
+
+    def __init__(self, robot, mode: str, *, elbow_frame: str, wrist_frame: str, elbow_height:
+                 float, wrist_front: float, wrist_check_height: float, platform_box=None,
+                 capsule_radii=None, collision_skip: int = 2) -> None:  # fmt: skip
+        self.robot, self.mode = robot, mode
+        self.pairs: list[_PointPair] = []
+        self.clearance: PlatformClearance | None = None
+        if mode == "paper":
+            self.pairs = [
+                _PointPair(elbow_frame, 2, elbow_height, None),
+                _PointPair(wrist_frame, 0, wrist_front, wrist_check_height),
+            ]
+            self.names: tuple[str, ...] = ("elbow", "wrist")
+        elif mode == "coal":
+            box = PlatformBox(*(platform_box or ITRI_PLATFORM_BOX))
+            self.clearance = PlatformClearance(robot, box, capsule_radii, collision_skip)
+            self.names = self.clearance.bodies
+        else:
+            self.names = ()
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __call__(self, q: np.ndarray) -> list[tuple[float, np.ndarray, bool]]:
+        if self.clearance is not None:
+            c = self.clearance(q)
+            return [(float(d), g, True) for d, g in zip(c.distance, c.gradient, strict=True)]
+        if not self.pairs:
+            return []
+        T_w_plat = self.robot.model.fk(q, "platform")
+        return [p.distance_and_gradient(self.robot, q, T_w_plat) for p in self.pairs]
+
+    @classmethod
+    def from_options(cls, robot, opt, elbow_frame: str, wrist_frame: str) -> CollisionPairs:
+        return cls(
+            robot, opt.self_collision, elbow_frame=elbow_frame, wrist_frame=wrist_frame,
+            elbow_height=opt.elbow_height, wrist_front=opt.wrist_front,
+            wrist_check_height=opt.wrist_check_height, platform_box=opt.platform_box,
+            capsule_radii=opt.capsule_radii, collision_skip=opt.collision_skip,
+        )  # fmt: skip
+
+
 def plan(
     robot,
     task: TaskTrajectory,
@@ -235,15 +309,11 @@ def plan(
     t_s = float(t[1] - t[0])
     t_f = float(t[-1] - t[0])
     t_b = opt.t_b_fraction * t_f
-    pairs: list[_PointPair] = []
-    if opt.self_collision == "paper":
-        pairs = [
-            _PointPair(elbow_frame, 2, opt.elbow_height, None),
-            _PointPair(wrist_frame, 0, opt.wrist_front, opt.wrist_check_height),
-        ]
+    pairs = CollisionPairs.from_options(robot, opt, elbow_frame, wrist_frame)
+    D = np.full((N, len(pairs)), np.nan)
     grad_hist: deque[np.ndarray] = deque(maxlen=opt.gradient_window)
     prev_grads: list[np.ndarray] | None = None
-    out = {k: np.full(N, np.nan) for k in ("ep", "eo", "oa", "opa", "omm", "al", "be", "de", "dw")}
+    out = {k: np.full(N, np.nan) for k in ("ep", "eo", "oa", "opa", "omm", "al", "be")}
     Q = np.full((N, n), np.nan)
     U = np.zeros((N, nu))
     q = np.asarray(q0, dtype=float).copy()
@@ -269,19 +339,14 @@ def plan(
         # 2. constraint gradients on the arm joints, smoothed (5-sample moving average)
         g_jl = joint_limit_gradient(q[arm_q], robot.lower[arm_q], robot.upper[arm_q], opt.gamma)
         g_col = []
-        dists = []
-        T_w_plat = robot.model.fk(q, "platform") if pairs else None
-        for pair in pairs:
-            d, dd, active = pair.distance_and_gradient(robot, q, T_w_plat)
-            dists.append(d if active else np.nan)
+        for j, (d, dd, active) in enumerate(pairs(q)):
+            D[k, j] = d if active else np.nan
             g = (
                 collision_gradient(max(d, 1e-6), dd, opt.rho, opt.c1, opt.c2)[arm_q]
                 if active
                 else np.zeros(n - 3)
             )
             g_col.append(g)
-        if pairs:
-            out["de"][k], out["dw"][k] = dists[0], dists[1]
         grad_hist.append(np.stack([g_jl, *g_col]))
         grads = list(np.mean(np.stack(grad_hist), axis=0))
         # 3. weights (Eq. 17, Eq. 23, W = W_Jlim W_Col T_q^-1)
@@ -338,9 +403,11 @@ def plan(
         omega_mm=out["omm"][sl],
         alpha=out["al"][sl],
         beta=out["be"][sl],
-        d_elbow=out["de"][sl],
-        d_wrist=out["dw"][sl],
+        d_elbow=_column(D[sl], pairs.names, "elbow"),
+        d_wrist=_column(D[sl], pairs.names, "wrist"),
         feasible=feasible,
         failure=failure,
         us_per_step=1e6 * t_compute / max(1, k_done - 1),
+        distances=D[sl],
+        distance_names=pairs.names,
     )

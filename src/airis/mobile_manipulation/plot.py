@@ -92,3 +92,40 @@ def plot_fig9(runs: dict, omega_a_max: float, omega_pa_max: float, path: str | P
         a.set_xlabel("t [s]")
     np.atleast_1d(ax)[0].legend(fontsize=8)
     return _save(fig, Path(path))
+
+
+def write_replay_html(sc, res, path: str | Path, title: str = "") -> Path:
+    """A self-contained 3-D replay (HTML) of a run: the arm as its joint skeleton from the
+    platform frame to the end-effector, the platform box (the coal model's box, also for the
+    paper's pairs), the desired path (dashed grey) and the end-effector path (blue)."""
+    import pinocchio as pin
+
+    from airis.core.replay import box_corners, write_replay
+    from airis.core.self_collision import ITRI_PLATFORM_BOX
+
+    robot = sc.robot
+    m = robot.model.model
+    d = m.createData()
+    ee = m.frames[m.getFrameId(robot.ee_frame)]
+    chain_ids = [int(j) for j in m.supports[ee.parentJoint] if j > 3]
+    plat = m.getFrameId("platform")
+    n = len(res.t)
+    idx = np.unique(np.r_[np.linspace(0, n - 1, min(400, n)).astype(int)])
+    chain, T_plat, tip = [], [], []
+    for q in res.q[idx]:
+        pin.framesForwardKinematics(m, d, q)
+        pts = [d.oMf[plat].translation] + [d.oMi[j].translation for j in chain_ids]
+        pts.append(d.oMf[m.getFrameId(robot.ee_frame)].translation)
+        chain.append(np.array(pts))
+        T_plat.append(d.oMf[plat].homogeneous)
+        tip.append(pts[-1])
+    lo, hi = ITRI_PLATFORM_BOX
+    corners = box_corners(np.array(T_plat), np.array(lo), np.array(hi))
+    return write_replay(
+        path,
+        res.t[idx],
+        np.array(chain),
+        boxes=[(corners, "#ff7f0e")],
+        paths=[(sc.task.p, "#999999"), (np.array(tip), "#1f77b4")],
+        title=title or f"{sc.name} replay",
+    )

@@ -1,12 +1,14 @@
 """Reproduction of Leoro & Hsiao's experiments (paper 01) for the HTML report: the
-Lissajous (Sec. 5.4) and ellipse (Sec. 5.5) runs and the Fig. 9 objective comparison."""
+Lissajous (Sec. 5.4) and ellipse (Sec. 5.5) runs, the Fig. 9 objective comparison, and the
+QP resolved-rate peer baseline on the same tasks, with 3-D replays beside the report."""
 
 from __future__ import annotations
 
+import html
 from pathlib import Path
 
 from airis.core.report import Report
-from airis.mobile_manipulation.plot import plot_fig9, plot_run
+from airis.mobile_manipulation.plot import plot_fig9, plot_run, write_replay_html
 from airis.mobile_manipulation.run import run, scenario, summary
 
 #: The paper's statements the report compares against.
@@ -32,6 +34,7 @@ def add_to_report(report: Report, figdir: Path) -> dict:
     out: dict = {}
     rows = []
     fig9 = {}
+    baseline: list[tuple[str, dict, dict]] = []
     for name in ("lissajous", "ellipse"):
         sc = scenario(name)
         res = run(sc, "mm")
@@ -51,6 +54,12 @@ def add_to_report(report: Report, figdir: Path) -> dict:
             ]
         )
         report.image(plot_run(sc, res, figdir / f"mm_{name}.png", f"{name}, F = Ω_MM"), name)
+        replay = write_replay_html(sc, res, figdir / f"mm_{name}_replay.html", f"{name}, paper law")
+        rel = html.escape(f"{figdir.name}/{replay.name}")
+        report.paragraph(f'3-D replay: <a href="{rel}">{rel}</a>', raw=True)
+        qp = run(sc, "mm", "qp")
+        out[f"{name}_qp"] = qp_s = summary(sc, qp)
+        baseline.append((name, s, qp_s))
         if name == "lissajous":
             fig9["Ω_MM"] = res
             for obj, label in (("arm", "Ω̂_a"), ("system", "Ω̂_p+a"), ("linear", "linear")):
@@ -62,7 +71,7 @@ def add_to_report(report: Report, figdir: Path) -> dict:
         ["task", "paper", "feasible", "max pos. err. [m]", "max orient. err.", "violations",
          "Ω̂_a start → end", "Ω̂_p+a start → end", "µs/step"],
         rows,
-        caption="Paper-01 tasks with F = Ω_MM (simulation; no peer baseline yet)",
+        caption="Paper-01 tasks with F = Ω_MM (kinematic simulation)",
     )  # fmt: skip
     f9 = []
     for label, r in fig9.items():
@@ -74,6 +83,41 @@ def add_to_report(report: Report, figdir: Path) -> dict:
                 f"{r.omega_pa[0] / lis.omega_pa_max:.3f} → {r.omega_pa[-1] / lis.omega_pa_max:.3f}",
             ]
         )
+    qrows = []
+    for name, s, q in baseline:
+        for label, r in (("paper law", s), ("QP baseline", q)):
+            qrows.append([
+                name, label, "yes" if r["feasible"] else "no", r["max_position_error"],
+                r["max_orientation_error"], r["limit_violations"], r["min"]["omega_a"],
+                r["min"]["omega_pa"], r["final"]["omega_mm"], r["min_limit_margin"],
+                r["min_self_collision_distance"], r["us_per_step"],
+            ])  # fmt: skip
+    report.table(
+        ["task", "controller", "feasible", "max pos. err. [m]", "max orient. err.",
+         "violations", "min Ω̂_a", "min Ω̂_p+a", "final Ω_MM", "min limit margin",
+         "min self-collision d [m]", "µs/step"],
+        qrows,
+        caption="Peer baseline: QP resolved-rate control (qpsolvers/daqp; joint position "
+        "dampers, velocity bounds and self-collision dampers as constraints, the same Ω_MM "
+        "gradient in the cost, the same task law) against the paper's weighted "
+        "pseudo-inverse",
+    )  # fmt: skip
+    worst = max(max(a["max_position_error"], b["max_position_error"]) for _, a, b in baseline)
+    viol = sum(a["limit_violations"] + b["limit_violations"] for _, a, b in baseline)
+    qp_ms = max(b["qp_median_ms"] for _, _, b in baseline)
+    margins = ", ".join(
+        f"{n}: paper {a['min_limit_margin']:.4f} ({a['min_limit_margin_joint']}), "
+        f"QP {b['min_limit_margin']:.4f} ({b['min_limit_margin_joint']})"
+        for n, a, b in baseline
+    )
+    report.paragraph(
+        f"Both controllers track within {worst:.1e} m with {viol} limit violations in all. "
+        f"Joint-limit margins [m or rad]: {margins}; the QP lets a joint run up to its damper's "
+        "stop distance, the paper's weights slow it earlier. The µs/step of both are dominated "
+        f"by the manipulability gradients they share; the QP solve itself takes {qp_ms:.3f} ms "
+        "(median).",
+        note=True,
+    )
     report.table(["objective F", "completes", "Ω̂_a start → end", "Ω̂_p+a start → end"], f9,
                  caption="Fig. 9: objective comparison on the Lissajous task")  # fmt: skip
     report.paragraph(
