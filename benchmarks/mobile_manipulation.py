@@ -1,37 +1,67 @@
-"""Mobile-manipulation benchmark (paper 01): µs per control step of the paper's law on the
-Lissajous and ellipse tasks, against the issue's goal of 200 µs (≥ 100× real time at 50 Hz).
+"""Mobile-manipulation benchmark (paper 01): µs per control step of the paper's law and of
+the QP resolved-rate peer baseline on the Lissajous and ellipse tasks, as a ratio measured
+in the same run, and against the goal of 200 µs (≥ 100× real time at 50 Hz).
 
-The QP resolved-rate baseline of issue 3 is not implemented yet, so the ratio is to the
-goal only. Run: ``python benchmarks/mobile_manipulation.py``.
+Both controllers share the sensing part of a step (FK, Ω_a, Ω_{p+a} and their gradients);
+the QP solve time is reported on its own. Run: ``python benchmarks/mobile_manipulation.py
+[--repeats 3] [--json OUT]``.
 """
 
 from __future__ import annotations
 
+import argparse
+import json
 import statistics
-import time
 
-from airis.mobile_manipulation.run import run, scenario
+import numpy as np
+
+from airis.mobile_manipulation.run import run, scenario, summary
 
 GOAL_US = 200.0
 
 
+def measure(sc, controller: str, repeats: int) -> dict:
+    run(sc, "mm", controller)  # warm-up (caches, allocator)
+    per_step, s = [], None
+    for _ in range(repeats):
+        res = run(sc, "mm", controller)
+        per_step.append(res.us_per_step)
+        s = summary(sc, res)
+    return {
+        "us_per_step_median": statistics.median(per_step),
+        "us_per_step_spread": max(per_step) - min(per_step),
+        "max_position_error": s["max_position_error"],
+        "min_omega_mm": s["min"]["omega_mm"],
+        "final_omega_mm": s["final"]["omega_mm"],
+        "min_limit_margin": s["min_limit_margin"],
+        "limit_violations": s["limit_violations"],
+        "qp_median_ms": s["qp_median_ms"],
+    }
+
+
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json", default=None, help="write the figures to this file")
+    args = ap.parse_args()
+    out = {}
     for name in ("lissajous", "ellipse"):
         sc = scenario(name)
-        run(sc)  # warm-up (caches, allocator)
-        per_step, walls = [], []
-        for _ in range(3):
-            t0 = time.perf_counter()
-            res = run(sc)
-            walls.append(time.perf_counter() - t0)
-            per_step.append(res.us_per_step)
-        us = statistics.median(per_step)
-        real_time = 0.02 / (us * 1e-6)
+        paper = measure(sc, "paper", args.repeats)
+        qp = measure(sc, "qp", args.repeats)
+        out[name] = {"paper": paper, "qp": qp}
+        us = paper["us_per_step_median"]
         print(
-            f"{name:10s} {len(res.t)} steps: {us:6.0f} us/step (median of 3, spread "
-            f"{max(per_step) - min(per_step):.0f}), {real_time:.0f}x real time at 50 Hz, "
-            f"{us / GOAL_US:.2f}x the 200 us goal; wall {statistics.median(walls):.2f} s"
+            f"{name:10s} paper {us:5.0f} us/step (spread {paper['us_per_step_spread']:.0f}), "
+            f"QP {qp['us_per_step_median']:5.0f} us/step (solve {qp['qp_median_ms'] * 1e3:.0f} "
+            f"us): paper/QP time {us / qp['us_per_step_median']:.2f}; "
+            f"{0.02 / (us * 1e-6):.0f}x real time at 50 Hz, {us / GOAL_US:.2f}x the 200 us goal"
         )
+        for k in ("max_position_error", "min_omega_mm", "final_omega_mm", "min_limit_margin"):
+            print(f"{'':10s} {k:20s} paper {paper[k]:.4g}  QP {qp[k]:.4g}")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(out, fh, indent=2, default=lambda x: None if np.isnan(x) else x)
 
 
 if __name__ == "__main__":

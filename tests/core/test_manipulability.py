@@ -14,7 +14,6 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-import airis.core.manipulability as manip
 from airis.core.manipulability import (
     MeasureSet,
     arm_manipulability,
@@ -124,11 +123,12 @@ def test_gradient_of_a_matrix_function_matches_finite_differences():
         assert manipulability(jac(q + 1e-4 * g)) > manipulability(jac(q))
 
 
-def test_eq14_and_singular_value_form_agree(monkeypatch):
+def test_singular_value_form_equals_the_literal_eq14():
     rng = np.random.default_rng(3)
     j, dj = rng.normal(size=(6, 9)), rng.normal(size=(5, 6, 9))
-    eq14 = manipulability_gradient(j, dj)
-    monkeypatch.setattr(manip, "_RCOND_SWITCH", 2.0)  # force the SVD form
+    a_inv = np.linalg.inv(j @ j.T)
+    omega = np.sqrt(np.linalg.det(j @ j.T))
+    eq14 = [0.5 * omega * np.trace(a_inv @ (d @ j.T + j @ d.T)) for d in dj]  # +½ (ERRATA)
     np.testing.assert_allclose(manipulability_gradient(j, dj), eq14, rtol=1e-10)
 
 

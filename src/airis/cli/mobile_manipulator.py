@@ -87,7 +87,15 @@ def mobile_manipulator(
     q_start = parse_start(start, robot.nq) if start is not None else None
     sc = scenario(trajectory, q_start, spec=spec)
     mode = self_collision.value if self_collision is not None else None
-    res = run(sc, objective.value, controller.value, mode)  # type: ignore[arg-type]
+    from airis.cli.progress import progress_bar
+
+    with progress_bar(Console(stderr=True), quiet=json_) as prog:
+        task = prog.add_task(f"{sc.name} ({controller.value})", total=len(sc.task.t))
+
+        def cb(done: int, total: int) -> None:
+            prog.update(task, completed=done)
+
+        res = run(sc, objective.value, controller.value, mode, on_progress=cb)  # type: ignore[arg-type]
     result = summary(sc, res)
     result["objective"] = objective.value
     result["controller"] = controller.value

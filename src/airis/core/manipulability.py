@@ -10,11 +10,12 @@ Implemented (Leoro & Hsiao, paper 01):
 
       ∂Ω/∂q_i = +½ Ω tr((JJᵀ)⁻¹ (∂J/∂q_i Jᵀ + J ∂J/∂q_iᵀ))
 
-  evaluated with a Cholesky solve of ``JJᵀ``, never an explicit inverse. Near a
-  singularity (``σ_min/σ_max < 1e-6``) the equivalent singular-value form
-  ``∂Ω/∂q_i = Σ_k (Π_{l≠k} σ_l) u_kᵀ ∂J/∂q_i v_k`` is used instead (same value, stays
-  accurate). At a singularity itself (``rank J < m``, Ω = 0) Ω has a kink and no
-  gradient; the zero vector (a valid generalized gradient) is returned, never NaN.
+  evaluated in its equivalent singular-value form
+  ``∂Ω/∂q_i = Σ_k (Π_{l≠k} σ_l) u_kᵀ ∂J/∂q_i v_k`` (``(JJᵀ)⁻¹ = U Σ⁻² Uᵀ``) from the
+  one SVD that also gives Ω; no inverse is formed and it stays accurate close to a
+  singularity (tested against the literal Eq. 14). At a singularity itself
+  (``rank J < m``, Ω = 0) Ω has a kink and no gradient; the zero vector (a valid
+  generalized gradient) is returned, never NaN.
 * The three measures of the paper on a :class:`~airis.core.mobile_manipulator.MobileManipulator`:
   ``Ω_a`` of the arm Jacobian ``J_a``, ``Ω_{p+a}`` of the reduced Jacobian ``J̄ = J S``
   (Eq. 5), and ``Ω_MM = Ω̂_{p+a} Ω̂_a`` (Eq. 15) with its gradient (Eq. 16), all
@@ -74,9 +75,6 @@ __all__ = [
 ]
 
 Which = Literal["arm", "system"]
-
-#: Below this ratio σ_min/σ_max the gradient switches from Eq. 14 to the SVD form.
-_RCOND_SWITCH = 1e-6
 
 
 class ValueGradient(NamedTuple):
@@ -183,10 +181,11 @@ def manipulability(J: ArrayLike) -> float:
 def manipulability_gradient(J: ArrayLike, dJ: ArrayLike) -> np.ndarray:
     """Gradient of Ω from the Jacobian derivatives (Eq. 14, ERRATA sign).
 
-    ``∂Ω/∂q_i = +½ Ω tr((JJᵀ)⁻¹(∂J_i Jᵀ + J ∂J_iᵀ))``, with a Cholesky solve of ``JJᵀ``.
-    Near a singularity (``σ_min/σ_max < 1e-6``) the equivalent singular-value form
-    ``Σ_k (Π_{l≠k} σ_l) u_kᵀ ∂J_i v_k`` is used instead. Where ``rank J < m`` (Ω = 0,
-    see :func:`manipulability`) Ω is not differentiable and zeros are returned.
+    ``∂Ω/∂q_i = +½ Ω tr((JJᵀ)⁻¹(∂J_i Jᵀ + J ∂J_iᵀ))``, evaluated through one SVD
+    ``J = U Σ Vᵀ`` in its equivalent form ``Σ_k (Π_{l≠k} σ_l) u_kᵀ ∂J_i v_k`` (since
+    ``(JJᵀ)⁻¹ = U Σ⁻² Uᵀ``), which stays accurate close to a singularity. Where
+    ``rank J < m`` (Ω = 0, see :func:`manipulability`) Ω is not differentiable and zeros
+    are returned.
 
     Args:
         J: Jacobian (m, k).
@@ -198,6 +197,12 @@ def manipulability_gradient(J: ArrayLike, dJ: ArrayLike) -> np.ndarray:
     Raises:
         InputError: non-finite input or mismatched shapes.
     """
+    return manipulability_and_gradient(J, dJ)[1]
+
+
+def manipulability_and_gradient(J: ArrayLike, dJ: ArrayLike) -> tuple[float, np.ndarray]:
+    """``(Ω, ∂Ω/∂q)`` from one SVD: :func:`manipulability` and
+    :func:`manipulability_gradient` without computing the decomposition twice."""
     j = _matrix("J", J)
     d = np.asarray(dJ, dtype=float)
     m, k = j.shape
@@ -205,21 +210,15 @@ def manipulability_gradient(J: ArrayLike, dJ: ArrayLike) -> np.ndarray:
         raise InputError(f"dJ must have shape (n, {m}, {k}), got {d.shape}")
     if not np.all(np.isfinite(d)):
         raise InputError("dJ must be finite")
-    if m > k or np.any(_singular_values(j) == 0.0):
-        return np.zeros(d.shape[0])  # rank J < m: a kink of Ω, no gradient
+    if m > k:
+        return 0.0, np.zeros(d.shape[0])  # rank J < m
     u, s, vt = np.linalg.svd(j, full_matrices=False)
-    if s[-1] / s[0] >= _RCOND_SWITCH:
-        omega = float(np.prod(s))
-        factor = scipy.linalg.cho_factor(j @ j.T)
-        b = d @ j.T  # ∂J_i Jᵀ (n, m, m)
-        b = b + b.transpose(0, 2, 1)  # + J ∂J_iᵀ
-        x = scipy.linalg.cho_solve(factor, b.transpose(1, 0, 2).reshape(m, -1))
-        traces = np.trace(x.reshape(m, -1, m), axis1=0, axis2=2)
-        return 0.5 * omega * traces  # Eq. 14 (ERRATA: +½)
-    # singular-value form: ∂Ω = Σ_k (Π_{l≠k} σ_l) ∂σ_k, ∂σ_k = u_kᵀ ∂J v_k
-    weights = np.array([np.prod(np.delete(s, i)) for i in range(m)])
-    dsigma = np.einsum("mk,nmj,kj->nk", u, d, vt)  # (n, m): u_kᵀ ∂J_i v_k
-    return dsigma @ weights
+    if s[-1] <= s[0] * max(m, k) * np.finfo(float).eps:
+        return 0.0, np.zeros(d.shape[0])  # rank J < m: a kink of Ω, no gradient
+    # ∂σ_k = u_kᵀ ∂J_i v_k: the diagonals of Uᵀ ∂J_i V (n, m)
+    dsigma = np.diagonal(u.T @ d @ vt.T, axis1=1, axis2=2)
+    omega = float(np.prod(s))
+    return omega, dsigma @ (omega / s)  # Π_{l≠k} σ_l = Ω/σ_k (σ_k > 0); Eq. 14, ERRATA +½
 
 
 # ----- the measures of paper 01 on a mobile manipulator ----------------------------------
@@ -232,19 +231,16 @@ def _check_robot(robot: object) -> MobileManipulator:
 def arm_manipulability(robot: MobileManipulator, q: ArrayLike) -> ValueGradient:
     """Ω_a and ∇_q Ω_a (n,): Eq. 13/14 on the arm Jacobian ``J_a`` (paper 01 Sec. 5)."""
     robot = _check_robot(robot)
-    ja = robot.arm_jacobian(q)
     return ValueGradient(
-        manipulability(ja), manipulability_gradient(ja, robot.arm_jacobian_derivatives(q))
+        *manipulability_and_gradient(robot.arm_jacobian(q), robot.arm_jacobian_derivatives(q))
     )
 
 
 def system_manipulability(robot: MobileManipulator, q: ArrayLike) -> ValueGradient:
     """Ω_{p+a} and ∇_q Ω_{p+a} (n,): Eq. 13/14 on the reduced Jacobian ``J̄ = J S``."""
     robot = _check_robot(robot)
-    jb = robot.reduced_jacobian(q)
-    return ValueGradient(
-        manipulability(jb), manipulability_gradient(jb, robot.reduced_jacobian_derivatives(q))
-    )
+    jb, djb = robot.reduced_jacobian(q), robot.reduced_jacobian_derivatives(q)
+    return ValueGradient(*manipulability_and_gradient(jb, djb))
 
 
 def manipulabilities(robot: MobileManipulator, q: ArrayLike) -> ArmSystemMeasures:
@@ -254,12 +250,9 @@ def manipulabilities(robot: MobileManipulator, q: ArrayLike) -> ArmSystemMeasure
     shared Jacobian and Hessian.
     """
     k = _check_robot(robot).differential_kinematics(q)
-    return ArmSystemMeasures(
-        manipulability(k.J_a),
-        manipulability(k.J_bar),
-        manipulability_gradient(k.J_a, k.dJ_a),
-        manipulability_gradient(k.J_bar, k.dJ_bar),
-    )
+    om_a, g_a = manipulability_and_gradient(k.J_a, k.dJ_a)
+    om_pa, g_pa = manipulability_and_gradient(k.J_bar, k.dJ_bar)
+    return ArmSystemMeasures(om_a, om_pa, g_a, g_pa)
 
 
 def _positive(name: str, value: float) -> float:

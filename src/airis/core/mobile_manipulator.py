@@ -40,6 +40,7 @@ Example:
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from collections.abc import Sequence
@@ -99,8 +100,13 @@ def _rigid(name: str, value: ArrayLike | None) -> np.ndarray:
     return t
 
 
-def _skew(w: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` over the last axis (…, 3), without ``np.cross``'s per-call overhead."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
 
 
 def _limit(value: float) -> float:
@@ -354,10 +360,13 @@ class MobileManipulator:
         """
         n = jac.shape[1]
         w, v = jac[3:].T, jac[:3].T  # (n, 3)
-        ii, jj = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-        lin = np.cross(w[np.minimum(ii, jj)], v[np.maximum(ii, jj)])  # (i, j, 3)
-        ang = np.cross(w[ii], w[jj]) * (ii < jj)[..., None]
-        return np.concatenate([lin, ang], axis=2).transpose(0, 2, 1)
+        ii, jj = _index_grid(n)
+        out = np.empty((n, 6, n))
+        out[:, :3, :] = _cross(w[np.minimum(ii, jj)], v[np.maximum(ii, jj)]).transpose(0, 2, 1)
+        ang = _cross(w[ii], w[jj])
+        ang[ii >= jj] = 0.0
+        out[:, 3:, :] = ang.transpose(0, 2, 1)
+        return out
 
     def jacobian_derivatives(self, q: ArrayLike) -> np.ndarray:
         """``∂J/∂q_i`` (n, 6, n), entry ``[i]`` the derivative w.r.t. ``q_i``.
@@ -385,14 +394,15 @@ class MobileManipulator:
     def _arm_derivatives(self, jac: np.ndarray, r: np.ndarray, hess: np.ndarray) -> np.ndarray:
         cols = list(self.arm_joint_indices)
         sub = jac[:, cols]
-        dj = hess[:, :, cols]
+        dj = hess[:, :, cols].copy()
+        moving = np.flatnonzero(self._arm_base_support)  # joints that move the arm base
+        if len(moving):
+            w = jac[3:, moving].T[:, None, :]  # (k, 1, 3): [ω_i]× applied to each column
+            dj[moving, :3] -= _cross(w, sub[:3].T[None]).transpose(0, 2, 1)
+            dj[moving, 3:] -= _cross(w, sub[3:].T[None]).transpose(0, 2, 1)
         out = np.empty_like(dj)
-        for i in range(self.nq):
-            di = dj[i]
-            if self._arm_base_support[i]:
-                wx = _skew(jac[3:, i])
-                di = di - np.vstack([wx @ sub[:3], wx @ sub[3:]])
-            out[i] = np.vstack([r.T @ di[:3], r.T @ di[3:]])
+        out[:, :3] = r.T @ dj[:, :3]
+        out[:, 3:] = r.T @ dj[:, 3:]
         return out
 
     def differential_kinematics(self, q: ArrayLike) -> DifferentialKinematics:
@@ -414,6 +424,13 @@ class MobileManipulator:
 
 
 # ----- builders ----------------------------------------------------------------------------
+@functools.cache
+def _index_grid(n: int) -> tuple[np.ndarray, np.ndarray]:
+    ii, jj = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    ii.flags.writeable = jj.flags.writeable = False
+    return ii, jj
+
+
 def _platform_model(platform_velocity: Sequence[float]) -> tuple[pin.Model, int]:
     """The PX -> PY -> RZ platform chain and its frame ``platform`` (at the axle centre)."""
     vx, vy, wz = (float(x) if math.isfinite(x) else _BIG for x in platform_velocity)

@@ -22,6 +22,7 @@ from __future__ import annotations
 import logging
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
@@ -285,6 +286,7 @@ def plan(
     *,
     elbow_frame: str = "link_3",
     wrist_frame: str = "link_6",
+    on_progress: Callable[[int, int], None] | None = None,
 ) -> PlanResult:
     """Run the planner along ``task`` from ``q0`` (Eqs. 6-12, 17-30; see module doc).
 
@@ -298,6 +300,7 @@ def plan(
         options: planner parameters.
         elbow_frame: model frame of the elbow point (UR5: the elbow joint).
         wrist_frame: model frame of the wrist point (UR5: the wrist centre).
+        on_progress: called as ``on_progress(steps_done, steps_total)`` every 100 steps.
     """
     opt = options or PlannerOptions()
     n, nu = robot.nq, robot.nu
@@ -332,6 +335,8 @@ def plan(
         out["oa"][k], out["opa"][k] = om_a, om_pa
         out["omm"][k] = om_a * om_pa / (omega_a_max * omega_pa_max)
         k_done = k + 1
+        if on_progress is not None and (k % 100 == 0 or k == N - 1):
+            on_progress(k + 1, N)
         if k == N - 1:
             break
         # 1. task velocity (Eq. 33)

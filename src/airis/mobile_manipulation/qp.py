@@ -26,6 +26,7 @@ installed solver can be named); the extra is ``pip install 'airis[baselines]'``.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -130,6 +131,7 @@ def plan_qp(
     *,
     elbow_frame: str = "link_3",
     wrist_frame: str = "link_6",
+    on_progress: Callable[[int, int], None] | None = None,
 ) -> PlanResult:
     """Track ``task`` from ``q0`` with the QP resolved-rate controller (see module doc).
 
@@ -180,6 +182,8 @@ def plan_qp(
         out["oa"][k], out["opa"][k] = om_a, om_pa
         out["omm"][k] = om_a * om_pa / (omega_a_max * omega_pa_max)
         k_done = k + 1
+        if on_progress is not None and (k % 100 == 0 or k == N - 1):
+            on_progress(k + 1, N)
         if k == N - 1:
             break
         rdot = task_velocity(task.p[k], task.q[k], task.v[k], task.w[k], p_c, q_c, opt.k_p, opt.k_o)

@@ -221,6 +221,7 @@ def run(
     objective: Objective = "mm",
     controller: Controller = "paper",
     self_collision: str | None = None,
+    on_progress=None,
 ) -> PlanResult:
     """Run a controller on a scenario.
 
@@ -230,6 +231,7 @@ def run(
         controller: ``"paper"`` (the paper's law) or ``"qp"`` (the QP peer baseline).
         self_collision: ``"paper"``, ``"coal"`` or ``"none"`` (None: ``"paper"`` for the
             ITRI robot, ``"coal"`` for a URDF arm).
+        on_progress: ``(steps_done, steps_total)`` callback.
     """
     mode = self_collision or ("paper" if sc.spec.is_itri else "coal")
     if mode not in ("paper", "coal", "none"):
@@ -246,10 +248,11 @@ def run(
         from airis.mobile_manipulation.qp import QPOptions, plan_qp
 
         opts = QPOptions(objective=objective, self_collision=mode, **extra)
-        return plan_qp(*args, opts)
+        return plan_qp(*args, opts, on_progress=on_progress)
     if controller != "paper":
         raise InputError(f"--controller must be paper or qp, got {controller!r}")
-    return plan(*args, PlannerOptions(objective=objective, self_collision=mode, **extra))
+    opts_p = PlannerOptions(objective=objective, self_collision=mode, **extra)
+    return plan(*args, opts_p, on_progress=on_progress)
 
 
 def summary(sc: Scenario, res: PlanResult) -> dict:

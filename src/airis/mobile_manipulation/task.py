@@ -27,7 +27,10 @@ def orientation_error(q_d: np.ndarray, q_c: np.ndarray, *, printed: bool = False
     v_d, s_d = np.asarray(q_d[:3], dtype=float), float(q_d[3])
     v_c, s_c = np.asarray(q_c[:3], dtype=float), float(q_c[3])
     ds = s_c * s_d + v_d @ v_c if not printed else s_c * s_d - v_d @ v_c  # Eq. 31
-    dv = s_c * v_d - s_d * v_c - np.cross(v_d, v_c)
+    a, b = v_d, v_c
+    cross = np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                      a[0] * b[1] - a[1] * b[0]])  # fmt: skip
+    dv = s_c * v_d - s_d * v_c - cross
     return dv if ds >= 0 else -dv  # Eq. 32
 
 
