@@ -23,6 +23,8 @@ def test_reproduce_one_run_coarse(tmp_path):
             "0.09",
             "--executor",
             "inprocess",
+            "--systems",
+            "placement",
             "--out",
             str(out),
         ],
@@ -54,3 +56,20 @@ def test_reproduce_mobile_manipulation(tmp_path):
     assert mm["lissajous"]["feasible"] and mm["ellipse"]["feasible"]
     assert not mm["lissajous_arm"]["feasible"]
     assert "Fig. 9" in (out / "report.html").read_text()
+
+
+def test_reproduce_planning_few_trials(tmp_path):
+    from airis.planning.paper import PAPER_TABLES
+
+    out = tmp_path / "repro"
+    r = runner.invoke(app, ["reproduce", "--systems", "planning", "--rrt-trials", "2",
+                            "--out", str(out)])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    html = (out / "report.html").read_text()
+    res = json.loads((out / "results.json").read_text())
+    assert set(res["planning"]) == {"map1", "map2", "map3", "map4"}
+    for name, table in PAPER_TABLES.items():
+        got = res["planning"][name]["methods"]
+        assert got["midpoint_eps10"]["mean_length"] <= got["rrt"]["mean_length"]
+        assert str(table["rrt"]["length_px"]) in html
+    assert "OMPL" in html and (out / "figures" / "rrt_map4.png").is_file()

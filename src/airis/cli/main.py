@@ -40,12 +40,13 @@ def handle_errors(fn: Callable) -> Callable:
 
 
 def _register() -> None:
-    from airis.cli import mobile_manipulator, placement, reproduce
+    from airis.cli import mobile_manipulator, placement, reproduce, rrt
 
     app.command("placement", help=placement.__doc__)(handle_errors(placement.placement))
     app.command("mobile-manipulator", help=mobile_manipulator.__doc__)(
         handle_errors(mobile_manipulator.mobile_manipulator)
     )
+    app.command("rrt", help=rrt.__doc__)(handle_errors(rrt.rrt))
     app.command("reproduce", help=reproduce.__doc__)(handle_errors(reproduce.reproduce))
 
 

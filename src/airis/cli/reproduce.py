@@ -20,7 +20,8 @@ def reproduce(
     workers: Annotated[int | None, typer.Option(help="local worker processes")] = None,
     systems: Annotated[
         str, typer.Option(help="systems to reproduce, comma separated")
-    ] = "placement,mobile_manipulation",
+    ] = "placement,mobile_manipulation,planning",
+    rrt_trials: Annotated[int, typer.Option(help="RRT trials per map (the paper: 100)")] = 100,
     json_: Annotated[bool, typer.Option("--json", help="print the JSON summary")] = False,
 ) -> None:
     from rich.console import Console
@@ -35,7 +36,7 @@ def reproduce(
     from airis.placement.scenarios import RUNS
 
     check_outputs(out=out)
-    known = ("placement", "mobile_manipulation")
+    known = ("placement", "mobile_manipulation", "planning")
     wanted = [x.strip() for x in systems.split(",") if x.strip()]
     unknown = [x for x in wanted if x not in known]
     if unknown or not wanted:
@@ -67,6 +68,20 @@ def reproduce(
         from airis.mobile_manipulation.reproduce import add_to_report as add_mm
 
         summary["mobile_manipulation"] = add_mm(report, out / "figures")
+    if "planning" in wanted:
+        from airis.planning.reproduce import add_to_report as add_rrt
+        from airis.planning.reproduce import run_planning_experiment
+
+        if rrt_trials < 1:
+            raise InputError(f"--rrt-trials must be >= 1, got {rrt_trials}")
+        with progress_bar(err, quiet=json_) as prog:
+            task = prog.add_task("rrt", total=rrt_trials)
+
+            def rrt_cb(name: str, done: int, total: int) -> None:
+                prog.update(task, description=f"rrt {name}", completed=done, total=total)
+
+            results = run_planning_experiment(rrt_trials, on_progress=rrt_cb)
+        summary["planning"] = add_rrt(report, results, out / "figures")
     write_json(out / "results.json", summary)
     path = report.write(out / "report.html")
     if json_:
