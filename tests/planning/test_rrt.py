@@ -117,3 +117,22 @@ def test_shipped_maps_solved_with_high_probability(name):
     col = MapCollision(m)
     ok = [rrt_map(m, RRTOptions(), np.random.default_rng(i), col).success for i in range(30)]
     assert np.mean(ok) >= 0.9
+
+
+@pytest.mark.parametrize("name", ["map2", "map4"])
+@pytest.mark.parametrize(
+    "options",
+    [RRTOptions(), RRTOptions(goal_bias=0.05), RRTOptions(triangular_rewiring=True)],
+    ids=["paper", "bias", "rewire"],
+)
+def test_float_fast_path_equals_the_generic_loop(name, options):
+    m = resolve_map(name)
+    col = MapCollision(m)
+    lo, hi = np.asarray(m.bounds[:2]), np.asarray(m.bounds[2:])
+    for seed in range(4):
+        fast = rrt_map(m, options, np.random.default_rng(seed), col)
+        slow = rrt(m.start, m.goal, lo, hi, col.segment_free, options,
+                   np.random.default_rng(seed))  # fmt: skip
+        assert (fast.success, fast.samples, fast.nodes) == (slow.success, slow.samples, slow.nodes)
+        np.testing.assert_allclose(fast.path, slow.path, rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(fast.tree.parents, slow.tree.parents)

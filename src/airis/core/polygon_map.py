@@ -724,6 +724,10 @@ class MapCollision:
         """Whether the segment ``a → b`` is collision-free (scalar grid path)."""
         return self._free(float(a[0]), float(a[1]), float(b[0]), float(b[1]))
 
+    def segment_free_xy(self, ax: float, ay: float, bx: float, by: float) -> bool:
+        """:meth:`segment_free` on plain floats ``(ax, ay) → (bx, by)``."""
+        return self._free(ax, ay, bx, by)
+
     def _free(self, ax: float, ay: float, bx: float, by: float) -> bool:
         """:meth:`segment_free` on plain floats.
 

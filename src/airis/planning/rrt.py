@@ -111,6 +111,8 @@ def rrt(
     segment_free: SegmentFree,
     options: RRTOptions = RRTOptions(),
     rng: np.random.Generator | None = None,
+    *,
+    segment_free_xy: Callable[[float, float, float, float], bool] | None = None,
 ) -> RRTResult:
     """Plan with RRT (Algorithm 1, optionally with the rewiring of Algorithm 2).
 
@@ -123,6 +125,10 @@ def rrt(
             (the paper's ``not isTrapped``).
         options: step, budget, goal bias, rewiring.
         rng: random generator (default: ``np.random.default_rng()``).
+        segment_free_xy: for ``d = 2``, the same test on plain floats
+            ``(ax, ay, bx, by)``; the loop then runs on Python floats (the same
+            arithmetic and random draws, about 3× faster), e.g.
+            :meth:`MapCollision.segment_free_xy`.
 
     Returns:
         The first complete path found (ERRATA 06) and the tree.
@@ -143,8 +149,10 @@ def rrt(
     nodes[0] = q_start
     n = 1
 
-    def done(success: bool, samples: int, goal_parent: int) -> RRTResult:
+    def done(success: bool, samples: int, goal_parent: int, n_nodes: int | None = None):
         nonlocal n
+        if n_nodes is not None:
+            n = n_nodes
         if success:
             nodes[n] = q_goal
             parents[n] = goal_parent
@@ -161,6 +169,9 @@ def rrt(
         return done(True, 0, 0)
 
     bias = float(options.goal_bias)
+    if segment_free_xy is not None and d == 2:
+        return _loop_2d(nodes, parents, q_start, q_goal, lo, hi, lam, bias, options, rng,
+                        segment_free_xy, done)  # fmt: skip
     samples = 0
     batch = np.empty((0, d))
     coin = np.empty(0)
@@ -199,6 +210,63 @@ def rrt(
     return done(False, samples, -1)
 
 
+def _loop_2d(nodes, parents, q_start, q_goal, lo, hi, lam, bias, options, rng, free, done):
+    """Algorithm 1's loop for ``d = 2`` on Python floats: the same draws, nearest-node search
+    and steering expressions as the generic loop, without per-sample numpy scalars."""
+    gx, gy = float(q_goal[0]), float(q_goal[1])
+    xy = [(float(q_start[0]), float(q_start[1]))]  # the nodes as float pairs
+    par = [-1]
+    n = 1
+    samples = 0
+    batch: list = []
+    coin: list = []
+    j = _SAMPLE_BATCH
+    while samples < options.max_samples:
+        if j >= len(batch):  # line 3: draw the next random samples
+            arr = rng.uniform(lo, hi, size=(_SAMPLE_BATCH, 2))
+            batch = arr.tolist()
+            coin = rng.random(_SAMPLE_BATCH).tolist() if bias > 0 else coin
+            j = 0
+        if bias > 0 and coin[j] < bias:
+            rx, ry = gx, gy
+            q_rand = q_goal
+        else:
+            rx, ry = batch[j]
+            q_rand = arr[j]
+        j += 1
+        samples += 1
+        diff = nodes[:n] - q_rand  # line 5: nearest node, vectorized
+        i_near = int(np.einsum("ij,ij->i", diff, diff).argmin())
+        nx, ny = xy[i_near]
+        vx, vy = rx - nx, ry - ny
+        dist = (vx * vx + vy * vy) ** 0.5
+        if dist == 0.0:
+            continue
+        if dist > lam:  # lines 6-8
+            f = lam / dist
+            qx, qy = nx + vx * f, ny + vy * f
+        else:
+            qx, qy = rx, ry
+        if not free(nx, ny, qx, qy):  # line 9
+            continue
+        parent = i_near
+        if options.triangular_rewiring:  # Algorithm 2
+            anc = par[parent]
+            while anc >= 0 and free(xy[anc][0], xy[anc][1], qx, qy):
+                parent = anc
+                anc = par[anc]
+        nodes[n] = (qx, qy)  # line 10
+        parents[n] = parent
+        xy.append((qx, qy))
+        par.append(parent)
+        n += 1
+        ex, ey = gx - qx, gy - qy
+        # lines 11-13, with the missing q_new → q_goal check (ERRATA 06)
+        if (ex * ex + ey * ey) ** 0.5 <= lam and free(qx, qy, gx, gy):
+            return done(True, samples, n - 1, n)
+    return done(False, samples, -1, n)
+
+
 def rrt_map(
     m: PolygonMap,
     options: RRTOptions = RRTOptions(),
@@ -210,4 +278,5 @@ def rrt_map(
 
     col = MapCollision(m) if collision is None else collision
     b = m.bounds
-    return rrt(m.start, m.goal, b[:2], b[2:], col.segment_free, options, rng)
+    return rrt(m.start, m.goal, b[:2], b[2:], col.segment_free, options, rng,
+               segment_free_xy=col.segment_free_xy)  # fmt: skip
