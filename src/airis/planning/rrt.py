@@ -211,10 +211,13 @@ def rrt(
 
 
 def _loop_2d(nodes, parents, q_start, q_goal, lo, hi, lam, bias, options, rng, free, done):
-    """Algorithm 1's loop for ``d = 2`` on Python floats: the same draws, nearest-node search
-    and steering expressions as the generic loop, without per-sample numpy scalars."""
+    """Algorithm 1's loop for ``d = 2`` on Python floats: the same draws and steering
+    expressions as the generic loop, without per-sample numpy scalars; the nearest node is
+    the argmin of ``|z_i − z|`` over the nodes as complex numbers (one vectorized ``abs``)."""
     gx, gy = float(q_goal[0]), float(q_goal[1])
     xy = [(float(q_start[0]), float(q_start[1]))]  # the nodes as float pairs
+    zs = np.empty(len(nodes), dtype=complex)  # and as complex numbers x + iy
+    zs[0] = complex(*xy[0])
     par = [-1]
     n = 1
     samples = 0
@@ -223,20 +226,13 @@ def _loop_2d(nodes, parents, q_start, q_goal, lo, hi, lam, bias, options, rng, f
     j = _SAMPLE_BATCH
     while samples < options.max_samples:
         if j >= len(batch):  # line 3: draw the next random samples
-            arr = rng.uniform(lo, hi, size=(_SAMPLE_BATCH, 2))
-            batch = arr.tolist()
+            batch = rng.uniform(lo, hi, size=(_SAMPLE_BATCH, 2)).tolist()
             coin = rng.random(_SAMPLE_BATCH).tolist() if bias > 0 else coin
             j = 0
-        if bias > 0 and coin[j] < bias:
-            rx, ry = gx, gy
-            q_rand = q_goal
-        else:
-            rx, ry = batch[j]
-            q_rand = arr[j]
+        rx, ry = (gx, gy) if bias > 0 and coin[j] < bias else batch[j]
         j += 1
         samples += 1
-        diff = nodes[:n] - q_rand  # line 5: nearest node, vectorized
-        i_near = int(np.einsum("ij,ij->i", diff, diff).argmin())
+        i_near = int(np.abs(zs[:n] - complex(rx, ry)).argmin())  # line 5: nearest node
         nx, ny = xy[i_near]
         vx, vy = rx - nx, ry - ny
         dist = (vx * vx + vy * vy) ** 0.5
@@ -256,6 +252,7 @@ def _loop_2d(nodes, parents, q_start, q_goal, lo, hi, lam, bias, options, rng, f
                 parent = anc
                 anc = par[anc]
         nodes[n] = (qx, qy)  # line 10
+        zs[n] = complex(qx, qy)
         parents[n] = parent
         xy.append((qx, qy))
         par.append(parent)
