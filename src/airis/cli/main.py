@@ -40,13 +40,15 @@ def handle_errors(fn: Callable) -> Callable:
 
 
 def _register() -> None:
-    from airis.cli import mobile_manipulator, placement, reproduce, rrt
+    from airis.cli import bigraph, mobile_manipulator, paint, placement, reproduce, rrt
 
     app.command("placement", help=placement.__doc__)(handle_errors(placement.placement))
     app.command("mobile-manipulator", help=mobile_manipulator.__doc__)(
         handle_errors(mobile_manipulator.mobile_manipulator)
     )
     app.command("rrt", help=rrt.__doc__)(handle_errors(rrt.rrt))
+    app.command("paint", help=paint.__doc__)(handle_errors(paint.paint))
+    app.add_typer(bigraph.app, name="bigraph")
     app.command("reproduce", help=reproduce.__doc__)(handle_errors(reproduce.reproduce))
 
 

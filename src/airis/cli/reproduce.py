@@ -20,7 +20,7 @@ def reproduce(
     workers: Annotated[int | None, typer.Option(help="local worker processes")] = None,
     systems: Annotated[
         str, typer.Option(help="systems to reproduce, comma separated")
-    ] = "placement,mobile_manipulation,planning",
+    ] = "placement,mobile_manipulation,planning,painting,bigraphs",
     rrt_trials: Annotated[int, typer.Option(help="RRT trials per map (the paper: 100)")] = 100,
     json_: Annotated[bool, typer.Option("--json", help="print the JSON summary")] = False,
 ) -> None:
@@ -36,7 +36,7 @@ def reproduce(
     from airis.placement.scenarios import RUNS
 
     check_outputs(out=out)
-    known = ("placement", "mobile_manipulation", "planning")
+    known = ("placement", "mobile_manipulation", "planning", "painting", "bigraphs")
     wanted = [x.strip() for x in systems.split(",") if x.strip()]
     unknown = [x for x in wanted if x not in known]
     if unknown or not wanted:
@@ -82,6 +82,14 @@ def reproduce(
 
             results = run_planning_experiment(rrt_trials, on_progress=rrt_cb)
         summary["planning"] = add_rrt(report, results, out / "figures")
+    if "painting" in wanted:
+        from airis.painting.reproduce import add_to_report as add_paint
+
+        summary["painting"] = add_paint(report, out / "figures")
+    if "bigraphs" in wanted:
+        from airis.bigraphs.reproduce import add_to_report as add_big
+
+        summary["bigraphs"] = add_big(report, out / "figures")
     write_json(out / "results.json", summary)
     path = report.write(out / "report.html")
     if json_:

@@ -1,0 +1,76 @@
+"""Spray painting of large objects — Wang et al., "An Algorithm for Painting Large Objects
+Based on a Nine-Axis UR5 Robotic Manipulator", Appl. Sci. 12, 7219 (2022); paper 04.
+
+Modules:
+    * :mod:`airis.painting.mesh`: STL input (Sec. 2.1) and the region to paint
+      (Sec. 6.1's roof, z > 1000 mm);
+    * :mod:`airis.painting.car`: the synthetic car body shipped as
+      ``airis/data/painting/car.stl`` (the paper's car is not published);
+    * :mod:`airis.painting.surface`: triangle filling (Sec. 2.2, Eqs. 1-3) and target
+      normals (Sec. 2.3: facet normals, PCA over k-d-tree neighbourhoods, Eq. 4);
+    * :mod:`airis.painting.poses`: target frames by Rodrigues' formula (Eq. 5);
+    * :mod:`airis.painting.coverage`: spray spacing (Eq. 6) and compression (Eq. 7);
+    * :mod:`airis.painting.deposition`: film thickness of a spray program (beyond the
+      paper).
+
+ERRATA 04 choices: the subdivision stop test is the minimum altitude (Eqs. 1 and 3
+differ by a factor of 4); Eq. 5's "rᵀ×r" is r rᵀ with r normalized, a = ±n0 handled;
+Eq. 6 offers the exact lens overlap (default, d = 49.2 mm for r = 50, p = 0.4) and the
+printed formula (d = 64.1 mm). Units: mm and rad.
+"""
+
+from airis.painting.car import make_car_mesh, write_car_stl
+from airis.painting.coverage import (
+    Compressed,
+    compress,
+    default_h_min,
+    lattice_pitch,
+    overlap_ratio,
+    spacing,
+)
+from airis.painting.deposition import Thickness, dwell_from_speed, thickness_map
+from airis.painting.mesh import (
+    DEFAULT_ROOF,
+    RegionSpec,
+    car_stl_path,
+    load_mesh,
+    parse_region,
+    select_faces,
+)
+from airis.painting.poses import rotation_between, spray_frames
+from airis.painting.surface import (
+    SurfacePoints,
+    fill_triangles,
+    min_altitude,
+    orient_outward,
+    subdivide,
+    vertex_normals_pca,
+)
+
+__all__ = [
+    "DEFAULT_ROOF",
+    "Compressed",
+    "RegionSpec",
+    "SurfacePoints",
+    "Thickness",
+    "car_stl_path",
+    "compress",
+    "default_h_min",
+    "dwell_from_speed",
+    "fill_triangles",
+    "lattice_pitch",
+    "load_mesh",
+    "make_car_mesh",
+    "min_altitude",
+    "orient_outward",
+    "overlap_ratio",
+    "parse_region",
+    "rotation_between",
+    "select_faces",
+    "spacing",
+    "spray_frames",
+    "subdivide",
+    "thickness_map",
+    "vertex_normals_pca",
+    "write_car_stl",
+]
