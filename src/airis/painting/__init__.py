@@ -11,7 +11,16 @@ Modules:
     * :mod:`airis.painting.poses`: target frames by Rodrigues' formula (Eq. 5);
     * :mod:`airis.painting.coverage`: spray spacing (Eq. 6) and compression (Eq. 7);
     * :mod:`airis.painting.deposition`: film thickness of a spray program (beyond the
-      paper).
+      paper);
+    * :mod:`airis.painting.kinematics`: Eq. 8 with Table 1's DH as printed, analytic IK
+      (the standard UR closed form, ERRATA 04) and the SQP of Eqs. 20-22;
+    * :mod:`airis.painting.workspace`: the largest inscribed cylinder (Eq. 13);
+    * :mod:`airis.painting.platform`: envelope rectangle, circle cover (Eq. 30), partition
+      search and platform-stop order (exact enumeration);
+    * :mod:`airis.painting.tsp`: the paper's GA (OX, roulette, elitism, Eq. 31), OR-Tools,
+      nearest neighbour + 2-opt;
+    * :mod:`airis.painting.pipeline`: the stages end to end and the program CSV;
+      :mod:`airis.painting.plot` and :mod:`airis.painting.reproduce`.
 
 ERRATA 04 choices: the subdivision stop test is the minimum altitude (Eqs. 1 and 3
 differ by a factor of 4); Eq. 5's "rᵀ×r" is r rᵀ with r normalized, a = ±n0 handled;
@@ -37,6 +46,13 @@ from airis.painting.mesh import (
     parse_region,
     select_faces,
 )
+from airis.painting.pipeline import (
+    PROGRAM_COLUMNS,
+    PaintOptions,
+    PaintResult,
+    paint,
+    write_program,
+)
 from airis.painting.poses import rotation_between, spray_frames
 from airis.painting.surface import (
     SurfacePoints,
@@ -49,7 +65,10 @@ from airis.painting.surface import (
 
 __all__ = [
     "DEFAULT_ROOF",
+    "PROGRAM_COLUMNS",
     "Compressed",
+    "PaintOptions",
+    "PaintResult",
     "RegionSpec",
     "SurfacePoints",
     "Thickness",
@@ -64,6 +83,7 @@ __all__ = [
     "min_altitude",
     "orient_outward",
     "overlap_ratio",
+    "paint",
     "parse_region",
     "rotation_between",
     "select_faces",
@@ -73,4 +93,5 @@ __all__ = [
     "thickness_map",
     "vertex_normals_pca",
     "write_car_stl",
+    "write_program",
 ]
