@@ -52,7 +52,12 @@ def add_to_report(report: Report, figdir: Path) -> dict:
         ["spacing d, exact overlap [mm] (ERRATA)", "–", f"{res.spacing:.1f}"],
         ["roof envelope [mm]", "2635 × 1959", f"{rect.length:.0f} × {rect.width:.0f}"],
         ["circles per axis (Eq. 30)", "3 × 2", f"{part.cover.n_long} × {part.cover.n_short}"],
-        ["h1 [mm]", PAPER["h1"], f"{part.cover.h[0]:.0f}"],
+        [
+            "h1, equal split of the width (Eq. 30) [mm]",
+            PAPER["h1"],
+            f"{rect.width / part.cover.n_short:.0f}",
+        ],
+        ["h1 chosen by the partition search [mm]", "–", f"{part.cover.h[0]:.0f}"],
         ["platform stops", PAPER["stops"], len(res.stops)],
         ["max position error [mm]", "≤ 5 (Fig. 33)", f"{res.max_position_error_mm:.2f}"],
         ["max axis error [deg]", "≤ 5 (Fig. 34)", f"{res.max_axis_error_deg:.2f}"],
