@@ -275,6 +275,60 @@ class CollisionPairs:
         )  # fmt: skip
 
 
+class _Log:
+    """Per-step records shared by the controllers: the sensing part of a step (FK, pose
+    errors, manipulabilities) and the assembly of the :class:`PlanResult`."""
+
+    def __init__(self, robot, task: TaskTrajectory, n_pairs: int, oa_max: float, opa_max: float):
+        N = len(task.t)
+        self.robot, self.task, self.oa_max, self.opa_max = robot, task, oa_max, opa_max
+        self.out = {k: np.full(N, np.nan) for k in ("ep", "eo", "oa", "opa", "omm", "al", "be")}
+        self.Q = np.full((N, robot.nq), np.nan)
+        self.U = np.zeros((N, robot.nu))
+        self.D = np.full((N, n_pairs), np.nan)
+
+    def sense(self, k: int, q: np.ndarray, measures: Measures):
+        """FK, errors and measures at step ``k``; returns ``(p_c, q_c, Ω_a, Ω_pa, ∇Ω_a,
+        ∇Ω_pa)``."""
+        T = self.robot.fk(q)
+        p_c = T[:3, 3]
+        q_c = quat_from_matrix(T[:3, :3])
+        out = self.out
+        out["ep"][k] = float(np.linalg.norm(self.task.p[k] - p_c))
+        out["eo"][k] = float(np.linalg.norm(orientation_error(self.task.q[k], q_c)))
+        self.Q[k] = q
+        om_a, om_pa, g_a, g_pa = measures(q)
+        out["oa"][k], out["opa"][k] = om_a, om_pa
+        out["omm"][k] = om_a * om_pa / (self.oa_max * self.opa_max)
+        return p_c, q_c, om_a, om_pa, g_a, g_pa
+
+    def result(self, k_done: int, feasible: bool, failure: str, t_compute: float,
+               names: tuple[str, ...], alpha: np.ndarray | None = None,
+               extra: dict | None = None) -> PlanResult:  # fmt: skip
+        sl = slice(0, k_done)
+        out, D = self.out, self.D[sl]
+        return PlanResult(
+            t=np.asarray(self.task.t, dtype=float)[sl],
+            q=self.Q[sl],
+            u=self.U[sl],
+            position_error=out["ep"][sl],
+            orientation_error=out["eo"][sl],
+            omega_a=out["oa"][sl],
+            omega_pa=out["opa"][sl],
+            omega_mm=out["omm"][sl],
+            alpha=out["al"][sl] if alpha is None else alpha,
+            beta=out["be"][sl],
+            d_elbow=_column(D, names, "elbow"),
+            d_wrist=_column(D, names, "wrist"),
+            feasible=feasible,
+            failure=failure,
+            us_per_step=1e6 * t_compute / max(1, k_done - 1),
+            extra=extra or {},
+            distances=D,
+            distance_names=names,
+        )
+
+
 def plan(
     robot,
     task: TaskTrajectory,
@@ -313,27 +367,17 @@ def plan(
     t_f = float(t[-1] - t[0])
     t_b = opt.t_b_fraction * t_f
     pairs = CollisionPairs.from_options(robot, opt, elbow_frame, wrist_frame)
-    D = np.full((N, len(pairs)), np.nan)
+    log = _Log(robot, task, len(pairs), omega_a_max, omega_pa_max)
+    out, D, U = log.out, log.D, log.U
     grad_hist: deque[np.ndarray] = deque(maxlen=opt.gradient_window)
     prev_grads: list[np.ndarray] | None = None
-    out = {k: np.full(N, np.nan) for k in ("ep", "eo", "oa", "opa", "omm", "al", "be")}
-    Q = np.full((N, n), np.nan)
-    U = np.zeros((N, nu))
     q = np.asarray(q0, dtype=float).copy()
     feasible, failure = True, ""
     t_compute = 0.0
     k_done = 0
     for k in range(N):
         tic = time.perf_counter()  # one control step: sensing (FK, measures) to command
-        T = robot.fk(q)
-        p_c = T[:3, 3]
-        q_c = quat_from_matrix(T[:3, :3])
-        out["ep"][k] = float(np.linalg.norm(task.p[k] - p_c))
-        out["eo"][k] = float(np.linalg.norm(orientation_error(task.q[k], q_c)))
-        Q[k] = q
-        om_a, om_pa, g_a, g_pa = measures(q)
-        out["oa"][k], out["opa"][k] = om_a, om_pa
-        out["omm"][k] = om_a * om_pa / (omega_a_max * omega_pa_max)
+        p_c, q_c, om_a, om_pa, g_a, g_pa = log.sense(k, q, measures)
         k_done = k + 1
         if on_progress is not None and (k % 100 == 0 or k == N - 1):
             on_progress(k + 1, N)
@@ -396,23 +440,4 @@ def plan(
         # 6. integrate q' = S u over one step
         q = integrate(q, S @ u, t_s, differential)
         t_compute += time.perf_counter() - tic
-    sl = slice(0, k_done)
-    return PlanResult(
-        t=t[sl],
-        q=Q[sl],
-        u=U[sl],
-        position_error=out["ep"][sl],
-        orientation_error=out["eo"][sl],
-        omega_a=out["oa"][sl],
-        omega_pa=out["opa"][sl],
-        omega_mm=out["omm"][sl],
-        alpha=out["al"][sl],
-        beta=out["be"][sl],
-        d_elbow=_column(D[sl], pairs.names, "elbow"),
-        d_wrist=_column(D[sl], pairs.names, "wrist"),
-        feasible=feasible,
-        failure=failure,
-        us_per_step=1e6 * t_compute / max(1, k_done - 1),
-        distances=D[sl],
-        distance_names=pairs.names,
-    )
+    return log.result(k_done, feasible, failure, t_compute, pairs.names)

@@ -37,12 +37,11 @@ from airis.mobile_manipulation.planner import (
     Measures,
     Objective,
     PlanResult,
-    _column,
+    _Log,
     integrate,
     objective_gradient,
-    quat_from_matrix,
 )
-from airis.mobile_manipulation.task import TaskTrajectory, orientation_error, task_velocity
+from airis.mobile_manipulation.task import TaskTrajectory, task_velocity
 from airis.mobile_manipulation.timing import beta
 
 
@@ -149,7 +148,8 @@ def plan_qp(
     t_f = float(t[-1] - t[0])
     t_b = opt.t_b_fraction * t_f
     pairs = CollisionPairs.from_options(robot, opt, elbow_frame, wrist_frame)
-    D = np.full((N, len(pairs)), np.nan)
+    log = _Log(robot, task, len(pairs), omega_a_max, omega_pa_max)
+    out, D, U = log.out, log.D, log.U
     joints = robot.model.model.joints
     prismatic = np.array([joints[j].shortname().startswith("JointModelP") for j in range(1, n + 1)])
     rho_i = np.where(prismatic, opt.influence_prismatic, opt.influence_revolute)
@@ -162,9 +162,6 @@ def plan_qp(
     ub = np.r_[u_max, np.full(6, np.inf)]
     lb = np.where(np.isfinite(lb), lb, -1e9)  # some solvers reject infinite bounds
     ub = np.where(np.isfinite(ub), ub, 1e9)
-    out = {k: np.full(N, np.nan) for k in ("ep", "eo", "oa", "opa", "omm", "be")}
-    Q = np.full((N, n), np.nan)
-    U = np.zeros((N, nu))
     qp_ms = np.full(N, np.nan)
     q = np.asarray(q0, dtype=float).copy()
     feasible, failure = True, ""
@@ -172,15 +169,7 @@ def plan_qp(
     k_done = 0
     for k in range(N):
         tic = time.perf_counter()
-        T = robot.fk(q)
-        p_c = T[:3, 3]
-        q_c = quat_from_matrix(T[:3, :3])
-        out["ep"][k] = float(np.linalg.norm(task.p[k] - p_c))
-        out["eo"][k] = float(np.linalg.norm(orientation_error(task.q[k], q_c)))
-        Q[k] = q
-        om_a, om_pa, g_a, g_pa = measures(q)
-        out["oa"][k], out["opa"][k] = om_a, om_pa
-        out["omm"][k] = om_a * om_pa / (omega_a_max * omega_pa_max)
+        p_c, q_c, om_a, om_pa, g_a, g_pa = log.sense(k, q, measures)
         k_done = k + 1
         if on_progress is not None and (k % 100 == 0 or k == N - 1):
             on_progress(k + 1, N)
@@ -234,24 +223,5 @@ def plan_qp(
         U[k] = u
         q = integrate(q, S @ u, t_s, differential)
         t_compute += time.perf_counter() - tic
-    sl = slice(0, k_done)
-    return PlanResult(
-        t=t[sl],
-        q=Q[sl],
-        u=U[sl],
-        position_error=out["ep"][sl],
-        orientation_error=out["eo"][sl],
-        omega_a=out["oa"][sl],
-        omega_pa=out["opa"][sl],
-        omega_mm=out["omm"][sl],
-        alpha=np.full(k_done, opt.gain),
-        beta=out["be"][sl],
-        d_elbow=_column(D[sl], pairs.names, "elbow"),
-        d_wrist=_column(D[sl], pairs.names, "wrist"),
-        feasible=feasible,
-        failure=failure,
-        us_per_step=1e6 * t_compute / max(1, k_done - 1),
-        extra={"qp_ms": qp_ms[sl]},
-        distances=D[sl],
-        distance_names=pairs.names,
-    )
+    return log.result(k_done, feasible, failure, t_compute, pairs.names,
+                      alpha=np.full(k_done, opt.gain), extra={"qp_ms": qp_ms[:k_done]})  # fmt: skip
