@@ -109,3 +109,14 @@ def test_plan_warehouse_with_max_time():
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert d["lengths"] == [18] and d["min_mission_time"] <= 20 and d["count"] == 500
+
+
+def test_every_command_runs_with_no_arguments():
+    from airis.cli.main import app as main_app
+
+    main_runner = CliRunner()
+    for cmd in ("explore", "plan", "verify"):
+        r = main_runner.invoke(main_app, ["bigraph", cmd])
+        assert r.exit_code == 0, (cmd, r.output)
+    r = main_runner.invoke(main_app, ["bigraph", "plan", "example2"])
+    assert r.exit_code == 2 and "--goal is required" in r.stderr

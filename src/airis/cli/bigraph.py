@@ -96,7 +96,9 @@ MaxTime = Annotated[int | None, typer.Option(help="longest admissible mission ti
 @app.command("explore")
 @_handled
 def explore_cmd(
-    file: Annotated[str, typer.Argument(help="a .big file or a shipped model name")],
+    file: Annotated[
+        str, typer.Argument(help="a .big file or a shipped model name (default: intro)")
+    ] = "intro",
     max_states: MaxStates = 100_000,
     json_: Json = False,
 ) -> None:
@@ -131,10 +133,16 @@ def explore_cmd(
 @app.command("plan")
 @_handled
 def plan_cmd(
-    file: Annotated[str, typer.Argument(help="a .big file or a shipped model name")],
+    file: Annotated[
+        str, typer.Argument(help="a .big file or a shipped model name (default: intro)")
+    ] = "intro",
     goal: Annotated[
-        str, typer.Option(help="goal: a bigraph name of the model, an expression, or s<id>")
-    ],
+        str | None,
+        typer.Option(
+            help="goal: a bigraph name of the model, an expression, or s<id> "
+            "(default for intro: s2)"
+        ),
+    ] = None,
     strategy: Annotated[
         str,
         typer.Option(help="first, first-n, best-n, up-to-l, first-n-up-to-l, best-n-up-to-l"),
@@ -163,6 +171,11 @@ def plan_cmd(
     from airis.errors import InfeasibleError, InputError
 
     strat = parse_strategy(strategy)
+    if goal is None:
+        if file != "intro":
+            raise InputError("--goal is required: a bigraph name of the model, an expression, "
+                             "or s<id>")  # fmt: skip
+        goal = "s2"
     if sync not in ("agents", "equal", "wait"):
         raise InputError(f"--sync must be agents, equal or wait, got {sync!r}")
     brs = _load(file)
@@ -223,14 +236,16 @@ def plan_cmd(
 @app.command("verify")
 @_handled
 def verify_cmd(
-    file: Annotated[str, typer.Argument(help="a .big file or a shipped model name")],
+    file: Annotated[
+        str, typer.Argument(help="a .big file or a shipped model name (default: intro)")
+    ] = "intro",
     walk: Annotated[
-        str,
+        str | None,
         typer.Option(
             help="comma-separated transition functions (f1,f4) or rule names (r1,r1: the "
-            "first transition of that rule from the current state)"
+            "first transition of that rule from the current state; default for intro: f1,f4)"
         ),
-    ],
+    ] = None,
     max_time: MaxTime = None,
     forbid: Forbid = None,
     sync: Annotated[
@@ -255,6 +270,10 @@ def verify_cmd(
     from airis.bigraphs.verify import RequirementError, verify_walk
     from airis.errors import InputError
 
+    if walk is None:
+        if file != "intro":
+            raise InputError("--walk is required: transition functions (f1,f4) or rule names")
+        walk = "f1,f4"
     if sync not in ("agents", "equal", "wait"):
         raise InputError(f"--sync must be agents, equal or wait, got {sync!r}")
     brs = _load(file)
