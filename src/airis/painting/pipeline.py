@@ -74,7 +74,7 @@ class PaintOptions:
         h_min: minimum altitude of the subdivision [mm] (None: ``default_h_min(d)``).
         solver: the tour that drives the program: ``"ga"``, ``"ortools"`` or ``"2opt"``.
         compare_solvers: also run the other two solvers on the same zones.
-        ga: options of the GA (default: :class:`GAOptions` with 1.5 s per zone).
+        ga: options of the GA (default: :class:`GAOptions` with 3 s per zone).
         ortools_time_s: OR-Tools time limit per zone [s].
         metric: distance of the platform-stop order.
         partition_step: grid step of the partition search [mm].
@@ -90,7 +90,7 @@ class PaintOptions:
     h_min: float | None = None
     solver: Solver = "ga"
     compare_solvers: bool = True
-    ga: GAOptions = field(default_factory=lambda: GAOptions(time_limit_s=1.5))
+    ga: GAOptions = field(default_factory=lambda: GAOptions(time_limit_s=3.0))
     ortools_time_s: float = 2.0
     metric: Literal["euclidean", "manhattan", "chebyshev"] = "euclidean"
     partition_step: float = 40.0

@@ -29,15 +29,16 @@ Choices where the paper is silent:
   too slow for a 60 s pipeline and pure GA tours stay well above the optimum in a few
   seconds. The default GA is therefore *memetic*: the initial population holds locally
   optimal tours (nearest neighbour + 2-opt/Or-opt, then perturbed), every offspring of
-  crossover and mutation is improved by the same local search, and the run stops after
-  ``generations`` or ``time_limit_s``. :meth:`GAOptions.pure` is the paper's operators
-  alone with random initialisation.
+  crossover and mutation is improved by the same local search (restarted only from the
+  nodes whose edges the operators changed), each generation ends with a few
+  iterated-local-search kicks on the best individual (``elite_kicks``), and the run
+  stops at ``time_limit_s`` (``generations`` is only a cap). :meth:`GAOptions.pure` is
+  the paper's operators alone with random initialisation.
 """
 
 from __future__ import annotations
 
 import logging
-import math
 import time
 from dataclasses import dataclass, replace
 from typing import Literal, NamedTuple
@@ -200,131 +201,173 @@ class _Problem:
 # ------------------------------------------------------------------ local search
 
 
-def _reverse(t: np.ndarray, i: int, j: int) -> None:
-    """2-opt move on cycle ``t``: remove edges after positions i and j, reconnect."""
-    lo, hi = (i, j) if i < j else (j, i)
-    t[lo + 1 : hi + 1] = t[lo + 1 : hi + 1][::-1].copy()
+def _ls_fast(D, t, nbr, queue, tol, or_opt=True):
+    """First-improvement 2-opt + Or-opt on the cycle ``t`` (a list, changed in place).
 
+    Scalar Python with neighbour lists and a queue of active nodes ("don't-look bits"):
+    a node leaves the queue when none of its moves improves, and the end nodes of every
+    changed edge re-enter it. Moves from node ``a`` (``nbr[a]`` sorted by distance, the
+    scan stops once the new edge at ``a`` is no shorter than the one it replaces):
 
-def _best_two_opt(D: np.ndarray, t: np.ndarray, pos: np.ndarray, nbr: np.ndarray, rows):
-    """Best 2-opt move whose first new edge leaves a node in ``rows``; per-row best too."""
+    * 2-opt in both tour directions (new edge (a, c), c a neighbour of a);
+    * Or-opt: the segment of 1-3 nodes that starts at ``a`` (going forward or backward)
+      is re-inserted next to a neighbour ``c`` of ``a``, on either side of ``c`` and in
+      either orientation (a segment insertion with or without reversal, "or-2opt").
+
+    Every move is applied as one to three 2-opt reversals, each of the shorter side, so
+    a move costs O(min(k, m − k)) list operations.
+    """
     m = len(t)
-    a = rows
-    i = pos[a]
-    b = t[(i + 1) % m]
-    c = nbr[a]  # (R, K)
-    j = pos[c]
-    d = t[(j + 1) % m]
-    # successor variant: new edges (a, c), (b, d)
-    delta1 = D[a[:, None], c] + D[b[:, None], d] - D[a, b][:, None] - D[c, d]
-    # predecessor variant: new edges (a, c), (pred a, pred c) = move at (i−1, j−1)
-    pa = t[(i - 1) % m]
-    pc = t[(j - 1) % m]
-    delta2 = D[a[:, None], c] + D[pa[:, None], pc] - D[pa, a][:, None] - D[pc, c]
-    row_best = np.minimum(delta1.min(axis=1), delta2.min(axis=1))
-    k1, k2 = int(np.argmin(delta1)), int(np.argmin(delta2))
-    K = c.shape[1]
-    if delta1.flat[k1] <= delta2.flat[k2]:
-        r, kk = divmod(k1, K)
-        return float(delta1.flat[k1]), ("2opt", int(i[r]), int(j[r, kk])), row_best
-    r, kk = divmod(k2, K)
-    return (
-        float(delta2.flat[k2]),
-        ("2opt", (int(i[r]) - 1) % m, (int(j[r, kk]) - 1) % m),
-        row_best,
-    )
+    pos = [0] * m
+    for k, v in enumerate(t):
+        pos[v] = k
+    d = memoryview(D)
+    inq = [False] * m
+    q = []
+    for v in queue:
+        if not inq[v]:
+            inq[v] = True
+            q.append(v)
 
+    def rev(i, j):  # reverse forward positions i..j (cyclic)
+        L = (j - i) % m + 1
+        if 2 * L > m:
+            i, j = (j + 1) % m, (i - 1) % m
+            L = m - L
+        if i <= j:
+            seg = t[i : j + 1]
+            seg.reverse()
+            t[i : j + 1] = seg
+            for k in range(i, j + 1):
+                pos[t[k]] = k
+        else:
+            for _ in range(L // 2):
+                a, b = t[i], t[j]
+                t[i], t[j] = b, a
+                pos[b], pos[a] = i, j
+                i = i + 1 if i + 1 < m else 0
+                j = j - 1 if j > 0 else m - 1
 
-def _best_or_opt(D: np.ndarray, t: np.ndarray, pos: np.ndarray, nbr: np.ndarray, rows):
-    """Best Or-opt move of a segment of 1-3 nodes starting at a node in ``rows``."""
-    m = len(t)
-    i = pos[rows]
-    best = (math.inf, None)
-    row_best = np.full(len(rows), np.inf)
-    for L in (1, 2, 3):
-        if m < L + 3:
-            break
-        a, bb = t[i], t[(i + L - 1) % m]
-        p, n = t[(i - 1) % m], t[(i + L) % m]
-        gain = D[p, a] + D[bb, n] - D[p, n]
-        c = np.concatenate([nbr[a], nbr[bb]], axis=1)  # (R, 2K)
-        pc = pos[c]
-        x = np.stack([c, t[(pc - 1) % m]], axis=2)  # edge (x, y): (c, succ c), (pred c, c)
-        y = np.stack([t[(pc + 1) % m], c], axis=2)
-        px, py = pos[x], pos[y]
-        ii = i[:, None, None]
-        bad = ((px - ii) % m < L) | ((py - ii) % m < L)
-        A, B = a[:, None, None], bb[:, None, None]
-        dxy = D[x, y]
-        fwd = D[x, A] + D[B, y] - dxy
-        rev = D[x, B] + D[A, y] - dxy
-        add = np.minimum(fwd, rev)
-        delta = np.where(bad, np.inf, add - gain[:, None, None])
-        row_best = np.minimum(row_best, delta.min(axis=(1, 2)))
-        k = int(np.argmin(delta))
-        if delta.flat[k] < best[0]:
-            r, rest = divmod(k, delta.shape[1] * 2)
-            ci, e = divmod(rest, 2)
-            best = (
-                float(delta.flat[k]),
-                ("or", int(i[r]), L, int(x[r, ci, e]), bool(rev[r, ci, e] < fwd[r, ci, e])),
-            )
-    return best[0], best[1], row_best
+    def make(x, y, z, w):  # path x y ... z w -> edges (x,z), (y,w)
+        if t[(pos[x] + 1) % m] == y:
+            rev(pos[y], pos[z])
+        else:
+            rev(pos[z], pos[y])
 
+    def push(*vs):
+        for v in vs:
+            if not inq[v]:
+                inq[v] = True
+                q.append(v)
 
-def _apply_or(t: np.ndarray, pos: np.ndarray, i: int, L: int, x: int, rev: bool) -> np.ndarray:
-    m = len(t)
-    rolled = np.roll(t, -i)
-    seg, rest = rolled[:L], rolled[L:]
-    jx = (int(pos[x]) - i - L) % m
-    return np.concatenate([rest[: jx + 1], seg[::-1] if rev else seg, rest[jx + 1 :]])
+    qi = 0
+    while qi < len(q):
+        a = q[qi]
+        qi += 1
+        inq[a] = False
+        if qi > 4096:
+            del q[:qi]
+            qi = 0
+        improved = True
+        while improved:
+            improved = False
+            pa = pos[a]
+            na = nbr[a]
+            # 2-opt, both directions
+            for step in (1, -1):
+                b = t[(pa + step) % m]
+                dab = d[a, b]
+                for c in na:
+                    g1 = dab - d[a, c]
+                    if g1 <= tol:
+                        break
+                    pc = pos[c]
+                    e = t[(pc + step) % m]
+                    if c == b or e == a:
+                        continue
+                    delta = g1 + d[c, e] - d[b, e]
+                    if delta > tol:
+                        if step == 1:
+                            make(a, b, c, e)
+                        else:
+                            make(c, e, a, b)
+                        push(a, b, c, e)
+                        improved = True
+                        break
+                if improved:
+                    break
+            if improved or not or_opt:
+                continue
+            # Or-opt: segment s1=a .. sL (going `step`), moved next to a neighbour c of a
+            for step in (1, -1):
+                p = t[(pa - step) % m]
+                sl = a
+                for L in (1, 2, 3):
+                    if L > 1:
+                        sl = t[(pa + step * (L - 1)) % m]
+                    nx = t[(pa + step * L) % m]
+                    if nx == p or m < L + 3:
+                        break
+                    g = d[p, a] + d[sl, nx] - d[p, nx]
+                    if g <= tol:
+                        continue
+                    for c in na:
+                        g1 = g - d[c, a]
+                        if g1 <= tol:
+                            break
+                        pc = pos[c]
+                        if (pc - pa) * step % m < L:  # c inside the segment
+                            continue
+                        for e in (t[(pc + 1) % m], t[(pc - 1) % m]):
+                            if (pos[e] - pa) * step % m < L:
+                                continue
+                            if g1 - d[sl, e] + d[c, e] > tol:
+                                if step == 1:
+                                    f, l, P, N = a, sl, p, nx
+                                else:
+                                    f, l, P, N = sl, a, nx, p
+                                if t[(pos[c] + 1) % m] == e:
+                                    u, v = c, e
+                                else:
+                                    u, v = e, c
+                                if u == N or v == P:
+                                    continue
+                                make(P, f, u, v)
+                                make(P, u, N, l)
+                                if L > 1 and not (u == c) == (l == a):
+                                    make(u, l, f, v)
+                                push(p, nx, a, sl, c, e)
+                                improved = True
+                                break
+                        if improved:
+                            break
+                    if improved:
+                        break
+                if improved:
+                    break
+    return t
 
 
 def _local_search(
     D: np.ndarray,
     cycle: np.ndarray,
-    nbr: np.ndarray,
+    nbr: np.ndarray | list,
     or_opt: bool = True,
     active: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Best-improvement 2-opt (+ Or-opt) on a cycle with neighbour lists.
+    """2-opt (+ Or-opt) local search on a cycle with neighbour lists (:func:`_ls_fast`).
 
-    Vectorized "don't look bits": each step evaluates the moves of all active nodes at
-    once, applies the best improving one, drops the nodes without an improving move and
-    re-activates the nodes next to the changed edges. ``active`` (bool per node, default
-    all) says where to look first.
+    ``active`` (bool per node, default all) are the nodes queued first; the search then
+    follows the changed edges only, so repairing a local perturbation is cheap.
     """
-    t = np.array(cycle, dtype=np.intp)
+    t = [int(v) for v in cycle]
     m = len(t)
     if m < 4:
-        return t
-    pos = np.empty(m, dtype=np.intp)
+        return np.array(t, dtype=np.intp)
     tol = 1e-9 * max(float(np.abs(D[D > -_BIG / 2]).max(initial=1.0)), 1.0)
-    act = np.ones(m, dtype=bool) if active is None else np.array(active, dtype=bool)
-    while act.any():
-        pos[t] = np.arange(m)
-        rows = np.flatnonzero(act)
-        delta, move, row_best = _best_two_opt(D, t, pos, nbr, rows)
-        if or_opt:
-            d_or, m_or, rb_or = _best_or_opt(D, t, pos, nbr, rows)
-            row_best = np.minimum(row_best, rb_or)
-            if d_or < delta:
-                delta, move = d_or, m_or
-        act[rows[~(row_best < -tol)]] = False
-        if not delta < -tol:
-            break
-        if move[0] == "2opt":
-            i, j = move[1], move[2]
-            touched = t[[i, (i + 1) % m, j, (j + 1) % m]]
-            _reverse(t, i, j)
-        else:
-            i, L, x = move[1], move[2], move[3]
-            seg_ends = t[[i % m, (i + L - 1) % m, (i - 1) % m, (i + L) % m]]
-            y = t[(pos[x] + 1) % m]
-            touched = np.concatenate([seg_ends, [x, y]])
-            t = _apply_or(t, pos, i, L, x, move[4])
-        act[touched] = True
-    return t
+    nb = nbr if isinstance(nbr, list) else nbr.tolist()
+    queue = t if active is None else [int(v) for v in np.flatnonzero(active)]
+    return np.array(_ls_fast(D, t, nb, queue, tol, or_opt), dtype=np.intp)
 
 
 def two_opt(
@@ -433,7 +476,8 @@ class GAOptions:
 
     Attributes:
         population: individuals per generation (paper: 5000).
-        generations: maximum number of generations (paper: 25 000).
+        generations: maximum number of generations (paper: 25 000); the default is
+            large so that ``time_limit_s`` is the stop that counts.
         elite: best individuals copied unchanged (the paper keeps 1).
         p_crossover: crossover probability ``P_c`` (paper: 0.9).
         k1: Eq. 31 ``K_1``, mutation scale for fitter-than-average individuals (0.15).
@@ -447,12 +491,16 @@ class GAOptions:
             (a local search undoes a lone inversion; this is not in the paper).
         polish: improve the final best by 2-opt + Or-opt.
         neighbours: candidate edges per point for the local search.
+        elite_kicks: with ``local_search`` and ``kick``, iterated-local-search steps per
+            generation on the best individual: localized double bridge, repair by the
+            local search from the changed edges only, kept when not longer (memetic
+            addition, not in the paper; 0 turns it off).
         time_limit_s: stop after this wall time [s] (None: run all generations).
         seed: seed of the default random generator.
     """
 
     population: int = 12
-    generations: int = 300
+    generations: int = 100_000
     elite: int = 1
     p_crossover: float = 0.9
     k1: float = 0.15
@@ -463,6 +511,7 @@ class GAOptions:
     kick: bool = True
     polish: bool = True
     neighbours: int = 8
+    elite_kicks: int = 50
     time_limit_s: float | None = 3.0
     seed: int | None = 0
 
@@ -636,7 +685,8 @@ def ga_tsp(
     consecutive pairs of non-elite individuals undergo order crossover with probability
     ``P_c`` (Fig. 19); each non-elite individual is inverted with probability ``P_m`` of
     Eq. 31 (Fig. 20); with ``options.local_search`` the offspring are then improved by
-    2-opt + Or-opt (memetic variant, see the module docstring).
+    2-opt + Or-opt (memetic variant, see the module docstring) and the best individual
+    gets ``options.elite_kicks`` iterated-local-search steps.
 
     Args:
         points: (N, 2|3) points of one zone.
@@ -657,10 +707,13 @@ def ga_tsp(
     if n <= 3:
         return _tiny(prob, n)
     t0 = time.perf_counter()
-    nbr = prob.neighbours(opt.neighbours)
+    nbr = prob.neighbours(opt.neighbours).tolist()
+    tol = 1e-9 * max(float(np.abs(prob.D_points).max(initial=1.0)), 1.0)
 
     def improve(order: np.ndarray, active: np.ndarray | None = None) -> np.ndarray:
-        return prob.from_cycle(_local_search(prob.D, prob.to_cycle(order), nbr, True, active))
+        cyc = [int(v) for v in prob.to_cycle(order)]
+        queue = cyc if active is None else np.flatnonzero(active).tolist()
+        return prob.from_cycle(np.array(_ls_fast(prob.D, cyc, nbr, queue, tol), dtype=np.intp))
 
     P = opt.population
     if opt.init == "local":
@@ -676,8 +729,10 @@ def ga_tsp(
     lengths = prob.lengths(pop)
     history = [float(lengths.min())]
     n_el = opt.elite
+    t_gen = 0.0  # duration of the last generation, so the run ends near the limit
     for _ in range(opt.generations):
-        if opt.time_limit_s is not None and time.perf_counter() - t0 > opt.time_limit_s:
+        t_g = time.perf_counter()
+        if opt.time_limit_s is not None and t_g - t0 + 0.5 * t_gen > opt.time_limit_s:
             break
         # (4) selection: elitism + roulette wheel over the whole population (Fig. 18)
         f = 1.0 / lengths
@@ -729,6 +784,21 @@ def ga_tsp(
             )
         pop = np.vstack([elite, kids])
         lengths = prob.lengths(pop)
+        if opt.local_search and opt.kick and opt.elite_kicks:
+            # iterated local search on the best: localized double bridge + repair, kept
+            # when not longer (memetic addition, not in the paper)
+            ib = int(np.argmin(lengths))
+            cur, cur_len = pop[ib], float(lengths[ib])
+            for _ in range(opt.elite_kicks):
+                if opt.time_limit_s is not None and time.perf_counter() - t0 > opt.time_limit_s:
+                    break
+                kid = _double_bridge(gen, cur)
+                kid = improve(kid, _changed_nodes(prob, kid, [cur]))
+                k_len = float(prob.lengths(kid[None])[0])
+                if k_len <= cur_len:
+                    cur, cur_len = kid, k_len
+            pop[ib], lengths[ib] = cur, cur_len
+        t_gen = time.perf_counter() - t_g
         history.append(float(lengths.min()))
     best = pop[int(np.argmin(lengths))]
     if opt.polish:
