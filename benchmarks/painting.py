@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -55,7 +56,9 @@ def main() -> None:
     for z in res.platform_order:
         pts = P[P[:, 0] == z, 10:13]
         t = time.perf_counter()
-        ga = ga_tsp(pts, opt.ga, np.random.default_rng(opt.ga.seed + z)).length
+        budget = max(1.0, opt.ga_seconds_per_1000 * len(pts) / 1000)  # as the pipeline does
+        ga_opt = replace(opt.ga, time_limit_s=budget)
+        ga = ga_tsp(pts, ga_opt, np.random.default_rng(opt.ga.seed + z)).length
         t_ga = time.perf_counter() - t
         t = time.perf_counter()
         orl = ortools_tsp(pts, args.ortools_time).length

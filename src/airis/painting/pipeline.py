@@ -33,7 +33,7 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Literal
 
@@ -74,7 +74,9 @@ class PaintOptions:
         h_min: minimum altitude of the subdivision [mm] (None: ``default_h_min(d)``).
         solver: the tour that drives the program: ``"ga"``, ``"ortools"`` or ``"2opt"``.
         compare_solvers: also run the other two solvers on the same zones.
-        ga: options of the GA (default: :class:`GAOptions` with 3 s per zone).
+        ga: options of the GA (its ``time_limit_s`` is replaced per zone, see below).
+        ga_seconds_per_1000: the GA's time budget per zone, per 1000 targets [s] (at least
+            1 s; 2 s puts the car roof's zones within 1.6 % of LKH-3).
         ortools_time_s: OR-Tools time limit per zone [s].
         metric: distance of the platform-stop order.
         partition_step: grid step of the partition search [mm].
@@ -90,7 +92,8 @@ class PaintOptions:
     h_min: float | None = None
     solver: Solver = "ga"
     compare_solvers: bool = True
-    ga: GAOptions = field(default_factory=lambda: GAOptions(time_limit_s=3.0))
+    ga: GAOptions = field(default_factory=GAOptions)
+    ga_seconds_per_1000: float = 2.0
     ortools_time_s: float = 2.0
     metric: Literal["euclidean", "manhattan", "chebyshev"] = "euclidean"
     partition_step: float = 40.0
@@ -169,7 +172,9 @@ def _tour(solver: str, pts: np.ndarray, opt: PaintOptions, seed: int) -> np.ndar
     if len(pts) < 3:
         return np.arange(len(pts))
     if solver == "ga":
-        return ga_tsp(pts, opt.ga, np.random.default_rng(seed)).order
+        budget = max(1.0, opt.ga_seconds_per_1000 * len(pts) / 1000)
+        ga = replace(opt.ga, time_limit_s=budget)
+        return ga_tsp(pts, ga, np.random.default_rng(seed)).order
     if solver == "ortools":
         return ortools_tsp(pts, opt.ortools_time_s).order
     return nn_2opt_tsp(pts).order
