@@ -91,14 +91,27 @@ Forbid = Annotated[
     typer.Option(help="forbidden pattern (a bigraph name of the model); repeatable"),
 ]
 MaxTime = Annotated[int | None, typer.Option(help="longest admissible mission time T")]
+ModelFile = Annotated[
+    str, typer.Argument(help="a .big file or a shipped model name (default: intro)")
+]
+
+
+def _prepare(file: str, forbid, max_states: int, sync: str):
+    """Check ``--sync``, load the model, its forbidden patterns and its TTS (plan, verify)."""
+    from airis.errors import InputError
+
+    if sync not in ("agents", "equal", "wait"):
+        raise InputError(f"--sync must be agents, equal or wait, got {sync!r}")
+    brs = _load(file)
+    forbidden = _patterns(brs, forbid)
+    tts, runtime, _ = _explore(brs, max_states)
+    return brs, forbidden, tts, runtime
 
 
 @app.command("explore")
 @_handled
 def explore_cmd(
-    file: Annotated[
-        str, typer.Argument(help="a .big file or a shipped model name (default: intro)")
-    ] = "intro",
+    file: ModelFile = "intro",
     max_states: MaxStates = 100_000,
     json_: Json = False,
 ) -> None:
@@ -133,9 +146,7 @@ def explore_cmd(
 @app.command("plan")
 @_handled
 def plan_cmd(
-    file: Annotated[
-        str, typer.Argument(help="a .big file or a shipped model name (default: intro)")
-    ] = "intro",
+    file: ModelFile = "intro",
     goal: Annotated[
         str | None,
         typer.Option(
@@ -176,11 +187,7 @@ def plan_cmd(
             raise InputError("--goal is required: a bigraph name of the model, an expression, "
                              "or s<id>")  # fmt: skip
         goal = "s2"
-    if sync not in ("agents", "equal", "wait"):
-        raise InputError(f"--sync must be agents, equal or wait, got {sync!r}")
-    brs = _load(file)
-    forbidden = _patterns(brs, forbid)
-    tts, t_explore, _ = _explore(brs, max_states)
+    brs, forbidden, tts, t_explore = _prepare(file, forbid, max_states, sync)
     goals = goal_states(tts, goal, brs=brs)
     stats = SearchStats()
     tracemalloc.start()
@@ -236,9 +243,7 @@ def plan_cmd(
 @app.command("verify")
 @_handled
 def verify_cmd(
-    file: Annotated[
-        str, typer.Argument(help="a .big file or a shipped model name (default: intro)")
-    ] = "intro",
+    file: ModelFile = "intro",
     walk: Annotated[
         str | None,
         typer.Option(
@@ -274,11 +279,7 @@ def verify_cmd(
         if file != "intro":
             raise InputError("--walk is required: transition functions (f1,f4) or rule names")
         walk = "f1,f4"
-    if sync not in ("agents", "equal", "wait"):
-        raise InputError(f"--sync must be agents, equal or wait, got {sync!r}")
-    brs = _load(file)
-    forbidden = _patterns(brs, forbid)
-    tts, _, _ = _explore(brs, max_states)
+    brs, forbidden, tts, _ = _prepare(file, forbid, max_states, sync)
     w = parse_walk(tts, walk, sync)  # type: ignore[arg-type]
     res = verify_walk(brs, tts, w, forbidden=forbidden, max_time=max_time)
     failure = res.error
