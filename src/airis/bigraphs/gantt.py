@@ -17,18 +17,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from airis.bigraphs.planning import Walk, transition_functions
+from airis.core.plotting import pyplot, save_png
 
 if TYPE_CHECKING:
     from airis.bigraphs.tts import TTS
 
 
 def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return pyplot()
 
 
 def _agent_ids(tts: TTS, include_passive: bool) -> list[int]:
@@ -91,11 +87,7 @@ def plot_gantt(
     ax.grid(axis="x", lw=0.4, alpha=0.6)
     ax.set_title(title or f"walk of {walk.length} steps, mission time {walk.mission_time}")
     fig.tight_layout()
-    out = Path(out_png)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_png(fig, out_png, dpi=110, tight=False)
 
 
 def _layout(b: Any) -> tuple[dict[int, tuple[float, float, float, float]], float, float]:
@@ -193,8 +185,4 @@ def plot_states(states_at_time: Sequence[Any], out_png: str | Path, *, cols: int
         sat = ", ".join(f"({o},{t})" for o, t in s.sat)
         draw_state(ax, s.state, s.ui_map, f"d = {s.d}   SAT {sat}")
     fig.tight_layout()
-    out = Path(out_png)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_png(fig, out_png, dpi=110, tight=False)

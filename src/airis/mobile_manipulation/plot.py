@@ -7,23 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
-from airis.core.results import atomic_write
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from airis.core.plotting import pyplot as _plt
+from airis.core.plotting import save_png
 
 
 def _save(fig, path: Path) -> Path:
-    with atomic_write(path, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=100, bbox_inches="tight")
-    _plt().close(fig)
-    return path
+    return save_png(fig, path, dpi=100)
 
 
 def plot_run(sc, res, path: str | Path, title: str = "") -> Path:

@@ -8,26 +8,14 @@ from pathlib import Path
 
 import numpy as np
 
-from airis.core.results import atomic_write
+from airis.core.plotting import pyplot as _plt
+from airis.core.plotting import save_png
 from airis.placement.evaluate import JointTrace
 from airis.placement.search import PlacementResult
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _save(fig, path: str | Path) -> Path:
-    path = Path(path)
-    with atomic_write(path, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=110, bbox_inches="tight")
-    _plt().close(fig)
-    return path
+    return save_png(fig, path, dpi=110)
 
 
 def plot_heatmap(

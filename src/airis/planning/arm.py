@@ -354,13 +354,11 @@ def plot_arm(problem: ArmProblem, plan: ArmPlan, out: str | Path, *, frames: int
     Returns:
         The path of the written file.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.patches import Polygon as MplPolygon
 
-    out = Path(out)
+    from airis.core.plotting import pyplot, save_png
+
+    plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(15, 5))
     xmin, ymin, xmax, ymax = problem.workspace.bounds
     for ax, path, title in (
@@ -388,9 +386,7 @@ def plot_arm(problem: ArmProblem, plan: ArmPlan, out: str | Path, *, frames: int
     axes[2].set_ylabel("joint angle [rad]")
     axes[2].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_png(fig, out, dpi=110, tight=False)
 
 
 def _resample(path: np.ndarray, n: int) -> np.ndarray:

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from airis.core.results import atomic_write
+from airis.core.plotting import pyplot, save_png
 
 if TYPE_CHECKING:
     from airis.core.polygon_map import PolygonMap
@@ -43,15 +43,12 @@ def plot_paths(
     Returns:
         The written path.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
     from matplotlib.patches import Polygon as MplPolygon
 
     from airis.planning.postprocess import path_length
 
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 6.4), dpi=100)
     x0, y0, x1, y1 = m.bounds
     ax.set_xlim(x0, x1)
@@ -78,11 +75,7 @@ def plot_paths(
     ax.plot(*m.goal, "o", color="purple", ms=9, zorder=5)
     ax.set_title(title or m.name)
     ax.legend(loc="best", fontsize=7)
-    out = Path(out_png)
-    with atomic_write(out, "wb") as fh:
-        fig.savefig(fh, format="png", bbox_inches="tight")
-    plt.close(fig)
-    return out
+    return save_png(fig, out_png)
 
 
 def plot_trial(m: PolygonMap, options, seed: int, epsilons, out_png: str | Path) -> Path:
