@@ -23,21 +23,42 @@ class InputError(AirisError):
         message: what is wrong, in short lowercase words.
         path: the offending file, if any.
         line: 1-based line number in ``path``, if known.
+        param: the offending parameter (an ``Options`` field name such as ``"seed"``);
+            the CLI shows it as its flag (``--seed``).
     """
 
     exit_code = 2
 
-    def __init__(self, message: str, path: str | Path | None = None, line: int | None = None):
+    def __init__(
+        self,
+        message: str,
+        path: str | Path | None = None,
+        line: int | None = None,
+        *,
+        param: str | None = None,
+    ):
         self.message = message
         self.path = None if path is None else Path(path)
         self.line = line
+        self.param = param
         where = ""
         if self.path is not None:
             where = f"{self.path}"
             if line is not None:
                 where += f":{line}"
             where += ": "
+        if param is not None:
+            where += f"{param}: "
         super().__init__(f"{where}{message}")
+
+    def for_flag(self, flag: str) -> str:
+        """The message with the parameter shown as the CLI flag ``flag``."""
+        where = (
+            ""
+            if self.path is None
+            else f"{self.path}" + (f":{self.line}" if self.line is not None else "") + ": "
+        )
+        return f"{where}{flag}: {self.message}"
 
 
 class RobotModelError(AirisError):

@@ -19,7 +19,7 @@ from airis.core.ur_ik import (
     track_branches,
     wrap_angle,
 )
-from airis.errors import RobotModelError
+from airis.errors import InputError, RobotModelError
 
 PI = np.pi
 
@@ -103,7 +103,7 @@ def test_dataclass_validation():
         URKinematics(0.1, 0.0, -0.3, 0.1, 0.1, 0.1)
     bad = np.eye(4)
     bad[0, 0] = 2.0
-    with pytest.raises(ValueError, match="rigid"):
+    with pytest.raises(InputError, match="rigid"):
         URKinematics.from_family("ur5", T_base_dh=bad)
     with pytest.raises(ValueError, match="joint_offsets"):
         URKinematics.from_family("ur5", joint_offsets=np.zeros(5))

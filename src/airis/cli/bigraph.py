@@ -9,7 +9,6 @@ import json
 import time
 import tracemalloc
 from collections.abc import Callable
-from functools import wraps
 from pathlib import Path
 from typing import Annotated
 
@@ -29,15 +28,10 @@ app = typer.Typer(
 
 
 def _handled(fn: Callable) -> Callable:
-    """``airis.cli.main.handle_errors``, imported when the command runs (no import cycle)."""
+    """:func:`airis.cli.common.handle_errors` for the commands of this group."""
+    from airis.cli.common import handle_errors
 
-    @wraps(fn)
-    def wrapper(*args, **kwargs):
-        from airis.cli.main import handle_errors
-
-        return handle_errors(fn)(*args, **kwargs)
-
-    return wrapper
+    return handle_errors(fn)
 
 
 def model_path(name: str) -> Path:

@@ -1,5 +1,7 @@
-"""The ``airis`` command line: one Typer app, one sub-command per system.
+"""The ``airis`` command line: one Typer app, one sub-command per registered system.
 
+The commands come from the registry (:mod:`airis.systems`): each done system names its
+CLI module, which defines ``command`` (one command) or ``app`` (a group of commands).
 Heavy imports happen inside the commands so ``airis --help`` starts fast. Any
 :class:`airis.AirisError` becomes one line on stderr and its exit code (1 infeasible,
 2 bad input); other exceptions are bugs and keep their traceback.
@@ -7,17 +9,29 @@ Heavy imports happen inside the commands so ``airis --help`` starts fast. Any
 
 from __future__ import annotations
 
+import importlib
 import sys
-from collections.abc import Callable
-from functools import wraps
+from typing import Annotated
 
 import typer
 
-from airis.errors import AirisError
+from airis import __version__
+from airis.cli.common import handle_errors
+from airis.systems import SYSTEMS, registered
+
+
+def _epilog() -> str:
+    lines = ["Systems (paper, command, status):"]
+    for s in SYSTEMS:
+        cmd = f"airis {s.command}" if s.command else "-"
+        lines.append(f"  {s.paper}  {cmd:<26} {s.status:<8} {s.title}")
+    return "\n\n".join(["\b\n" + "\n".join(lines)])
+
 
 app = typer.Typer(
     name="airis",
     help="Industrial robotics and intelligent systems: run and reproduce the book's methods.",
+    epilog=_epilog(),
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -25,30 +39,36 @@ app = typer.Typer(
 )
 
 
-def handle_errors(fn: Callable) -> Callable:
-    """Decorator: AirisError → ``error: <message>`` on stderr and exit with its code."""
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"airis {__version__}")
+        raise typer.Exit()
 
-    @wraps(fn)
-    def wrapper(*args, **kwargs):
-        try:
-            return fn(*args, **kwargs)
-        except AirisError as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(exc.exit_code) from None
 
-    return wrapper
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="print the version and exit"
+        ),
+    ] = False,
+) -> None:
+    """Industrial robotics and intelligent systems: run and reproduce the book's methods."""
 
 
 def _register() -> None:
-    from airis.cli import bigraph, mobile_manipulator, paint, placement, reproduce, rrt
+    for info in registered():
+        mod = importlib.import_module(f"airis.cli.{info.cli_module}")
+        sub = getattr(mod, "app", None)
+        if isinstance(sub, typer.Typer):
+            app.add_typer(sub, name=info.command)
+            continue
+        fn = getattr(mod, "command", None) or getattr(mod, info.cli_module)
+        flags = getattr(mod, "FLAGS", None)
+        app.command(info.command, help=mod.__doc__)(handle_errors(fn, flags=flags))
+    from airis.cli import reproduce
 
-    app.command("placement", help=placement.__doc__)(handle_errors(placement.placement))
-    app.command("mobile-manipulator", help=mobile_manipulator.__doc__)(
-        handle_errors(mobile_manipulator.mobile_manipulator)
-    )
-    app.command("rrt", help=rrt.__doc__)(handle_errors(rrt.rrt))
-    app.command("paint", help=paint.__doc__)(handle_errors(paint.paint))
-    app.add_typer(bigraph.app, name="bigraph")
     app.command("reproduce", help=reproduce.__doc__)(handle_errors(reproduce.reproduce))
 
 

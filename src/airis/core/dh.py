@@ -50,6 +50,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from airis.core.geometry import rigid_transform
 from airis.core.robot import RobotModel
 from airis.errors import InputError, RobotModelError
 
@@ -76,7 +77,6 @@ DEFAULT_LINK_INERTIA: np.ndarray = np.eye(3) * 1e-6
 DEFAULT_LINK_INERTIA.setflags(write=False)
 
 _RESERVED_NAMES = ("universe", "tool")
-_HOMOGENEOUS_TOL = 1e-9
 
 
 # ----- elementary transforms ----------------------------------------------------------------
@@ -135,22 +135,8 @@ def _optional_finite(name: str, value: object) -> float | None:
 
 
 def _homogeneous(name: str, value: ArrayLike | None) -> np.ndarray | None:
-    """Validate a rigid transform (4, 4): finite, rotation orthonormal with det +1."""
-    if value is None:
-        return None
-    t = np.asarray(value, dtype=float)
-    if t.shape != (4, 4):
-        raise InputError(f"{name} must be a (4, 4) homogeneous transform, got shape {t.shape}")
-    if not np.all(np.isfinite(t)):
-        raise InputError(f"{name} must be finite")
-    r = t[:3, :3]
-    if (
-        not np.allclose(t[3], (0.0, 0.0, 0.0, 1.0), atol=_HOMOGENEOUS_TOL)
-        or not np.allclose(r.T @ r, np.eye(3), atol=_HOMOGENEOUS_TOL)
-        or np.linalg.det(r) < 0.0
-    ):
-        raise InputError(f"{name} is not a rigid transform (rotation not orthonormal/proper)")
-    return t
+    """A validated rigid transform (4, 4), or None (:func:`airis.core.geometry.rigid_transform`)."""
+    return None if value is None else rigid_transform(name, value)
 
 
 def _se3(t: np.ndarray) -> pin.SE3:

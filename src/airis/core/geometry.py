@@ -11,13 +11,58 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 __all__ = [
+    "RIGID_TOL",
     "matrix_to_quat",
     "pose_matrices",
     "quat_angle_between",
     "quat_slerp",
     "quat_to_matrix",
+    "rigid_transform",
     "rotation_angle_between",
 ]
+
+#: tolerance of :func:`rigid_transform` on RᵀR = I and on the last row (0, 0, 0, 1)
+RIGID_TOL = 1e-6
+
+
+def rigid_transform(name: str, value, *, none_is_identity: bool = True) -> np.ndarray:
+    """A validated rigid transform (4, 4): finite, RᵀR = I, det R = +1, last row (0, 0, 0, 1).
+
+    The one check every model input (DH base/tool, UR IK frames, arm mounts) goes through.
+
+    Args:
+        name: the parameter's name, for the error message.
+        value: array-like (4, 4), or None (the identity unless ``none_is_identity`` is False).
+
+    Returns:
+        A read-only float copy.
+
+    Raises:
+        InputError: not a finite rigid transform (``param=name``).
+    """
+    from airis.errors import InputError
+
+    if value is None:
+        if not none_is_identity:
+            raise InputError("a (4, 4) rigid transform is required", param=name)
+        value = np.eye(4)
+    try:
+        t = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("must be a (4, 4) rigid transform of numbers", param=name) from None
+    if t.shape != (4, 4):
+        raise InputError(f"must be a (4, 4) rigid transform, got shape {t.shape}", param=name)
+    if not np.all(np.isfinite(t)):
+        raise InputError("must be finite", param=name)
+    r = t[:3, :3]
+    if (
+        np.abs(t[3] - (0.0, 0.0, 0.0, 1.0)).max() > RIGID_TOL
+        or np.abs(r.T @ r - np.eye(3)).max() > RIGID_TOL
+        or np.linalg.det(r) < 0.0
+    ):
+        raise InputError("is not a rigid transform (rotation not orthonormal/proper)", param=name)
+    t.setflags(write=False)
+    return t
 
 
 def _as_quats(q: np.ndarray, name: str = "q") -> np.ndarray:
@@ -66,9 +111,12 @@ def matrix_to_quat(R: np.ndarray) -> np.ndarray:
         R: rotation matrices (..., 3, 3).
 
     Returns:
-        Unit quaternions (..., 4), xyzw.
+        Unit quaternions (..., 4), xyzw. One (3, 3) matrix takes a scalar path
+        (Shepperd's method, no batch overhead) with the same sign convention.
     """
     R = np.asarray(R, dtype=float)
+    if R.shape == (3, 3):
+        return _one_matrix_to_quat(R)
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
         raise ValueError(f"R must have shape (..., 3, 3), got {R.shape}")
     batch = R.shape[:-2]
@@ -178,3 +226,27 @@ def pose_matrices(positions: np.ndarray, quats: np.ndarray) -> np.ndarray:
     T[..., :3, 3] = positions
     T[..., 3, 3] = 1.0
     return T
+
+
+def _one_matrix_to_quat(m: np.ndarray) -> np.ndarray:
+    """Shepperd's method on one orthonormal matrix; w >= 0 (scipy's canonical sign)."""
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    q = np.empty(4)
+    if tr > 0.0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q[0] = (m[2, 1] - m[1, 2]) / s
+        q[1] = (m[0, 2] - m[2, 0]) / s
+        q[2] = (m[1, 0] - m[0, 1]) / s
+        q[3] = 0.25 * s
+    else:
+        i = int(np.argmax((m[0, 0], m[1, 1], m[2, 2])))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(max(1.0 + m[i, i] - m[j, j] - m[k, k], 0.0))
+        q[i] = 0.25 * s
+        q[j] = (m[j, i] + m[i, j]) / s
+        q[k] = (m[k, i] + m[i, k]) / s
+        q[3] = (m[k, j] - m[j, k]) / s
+    q /= np.sqrt(q @ q)
+    if q[3] < 0.0 or (q[3] == 0.0 and q[np.flatnonzero(q)[0]] < 0.0):
+        q = -q
+    return q

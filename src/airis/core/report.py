@@ -58,6 +58,10 @@ class Report:
         cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
         self.blocks.append(f"<table>{cap}<tr>{head}</tr>{body}</table>")
 
+    def error(self, text: str) -> None:
+        """A red error line (a system that failed in ``airis reproduce``)."""
+        self.blocks.append(f'<p class="bad">error: {html.escape(text)}</p>')
+
     def image(self, png: str | Path, alt: str = "") -> None:
         data = base64.b64encode(Path(png).read_bytes()).decode()
         self.blocks.append(f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"/>')

@@ -78,6 +78,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
+from airis.core.geometry import rigid_transform
 from airis.errors import RobotModelError
 
 if TYPE_CHECKING:
@@ -138,23 +139,6 @@ def _wrap_small(x: np.ndarray, offset: float) -> np.ndarray:
     return y
 
 
-def _rigid(name: str, value: ArrayLike) -> np.ndarray:
-    t = np.array(value, dtype=float)
-    if t.shape != (4, 4):
-        raise ValueError(f"{name} must have shape (4, 4), got {t.shape}")
-    if not np.all(np.isfinite(t)):
-        raise ValueError(f"{name} must be finite")
-    r = t[:3, :3]
-    if (
-        np.abs(r.T @ r - np.eye(3)).max() > 1e-9
-        or np.linalg.det(r) < 0
-        or np.abs(t[3] - [0, 0, 0, 1]).max() > 0
-    ):
-        raise ValueError(f"{name} must be a rigid transform (rotation + translation)")
-    t.setflags(write=False)
-    return t
-
-
 @dataclass(frozen=True, eq=False)
 class URKinematics:
     """Analytic kinematics of a UR-type arm (standard DH table, see the module docstring).
@@ -196,8 +180,10 @@ class URKinematics:
             object.__setattr__(self, name, v)
         if self.a2 == 0.0 or self.a3 == 0.0:
             raise ValueError("URKinematics: a2 and a3 must be non-zero")
-        object.__setattr__(self, "T_base_dh", _rigid("T_base_dh", self.T_base_dh))
-        object.__setattr__(self, "T_flange_tool", _rigid("T_flange_tool", self.T_flange_tool))
+        object.__setattr__(self, "T_base_dh", rigid_transform("T_base_dh", self.T_base_dh))
+        object.__setattr__(
+            self, "T_flange_tool", rigid_transform("T_flange_tool", self.T_flange_tool)
+        )
         off = np.array(self.joint_offsets, dtype=float)
         if off.shape != (6,) or not np.all(np.isfinite(off)):
             raise ValueError(f"joint_offsets must be 6 finite values, got {off!r}")
