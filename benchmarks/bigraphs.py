@@ -1,16 +1,17 @@
 """Bigraph benchmark (paper 13): state-space exploration rate and the memory of the walk
 search at N = 500, against the paper's figures, as ratios.
 
-* exploration: states per second of :func:`airis.bigraphs.tts.explore` on each model
-  (median of ``--repeats`` after one warm-up run);
-* walk search: :func:`airis.bigraphs.planning.find_walks` with "first N found", N = 500, on
+* exploration: states per second of ``airis bigraph explore`` (:func:`airis.bigraphs.pipeline.run`,
+  its untraced ``runtime_s``) on each model (median of ``--repeats`` after one warm-up run);
+* walk search: :func:`airis.bigraphs.search.find_walks` with "first N found", N = 500, on
   the warehouse until the first walks (15 steps in the paper) are found: run time (median,
   without tracing) and tracemalloc peak (one traced run). The paper's multi-threaded F# tool
   peaked at about 700 MB before its 15-step walks were found (Sec. 3.4); our goal is at most
   70 MB, i.e. a ratio <= 0.1.
 
 Run: ``python benchmarks/bigraphs.py [--models intro,example2,warehouse] [--big]
-[--repeats 3] [--n 500] [--json out.json]``.
+[--repeats 3] [--n 500] [--json out.json]``; ``--quick``: intro and example2, one repeat,
+no walk search (a few seconds).
 """
 
 from __future__ import annotations
@@ -22,9 +23,12 @@ import statistics
 import time
 import tracemalloc
 
-from airis.bigraphs.parser import data_path, load_brs
-from airis.bigraphs.planning import SearchStats, find_walks, goal_states
+from airis.bigraphs.goals import goal_states
+from airis.bigraphs.options import Options
+from airis.bigraphs.parser import load_brs, model_path
+from airis.bigraphs.pipeline import run
 from airis.bigraphs.reproduce import PAPER, warehouse_goal
+from airis.bigraphs.search import SearchStats, find_walks
 from airis.bigraphs.tts import explore
 
 PAPER_MEMORY_MB = PAPER["memory_mb_n500"]
@@ -32,32 +36,31 @@ GOAL_MEMORY_MB = 70.0
 
 
 def bench_explore(name: str, repeats: int) -> dict:
-    brs = load_brs(data_path(f"{name}.big"))
-    tts = explore(brs)  # warm-up
+    options = Options(model=name, command="explore")
+    run(options)  # warm-up
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        tts = explore(brs)
-        times.append(time.perf_counter() - t0)
+        d = run(options).to_json()
+        times.append(d["runtime_s"])
     med = statistics.median(times)
     out = {
-        "states": len(tts.states),
-        "transitions": len(tts.transitions),
+        "states": d["states"],
+        "transitions": d["transitions"],
         "median_s": med,
         "min_s": min(times),
         "max_s": max(times),
-        "states_per_s": len(tts.states) / med,
-        "transitions_per_s": len(tts.transitions) / med,
+        "states_per_s": d["states"] / med,
+        "transitions_per_s": d["transitions"] / med,
     }
     if name in ("warehouse", "warehouse3"):
         ps, pt = PAPER[name]
-        out["states_ratio_to_paper"] = len(tts.states) / ps
-        out["transitions_ratio_to_paper"] = len(tts.transitions) / pt
+        out["states_ratio_to_paper"] = d["states"] / ps
+        out["transitions_ratio_to_paper"] = d["transitions"] / pt
     return out
 
 
 def bench_search(name: str, n: int, repeats: int) -> dict:
-    brs = load_brs(data_path(f"{name}.big"))
+    brs = load_brs(model_path(name))
     tts = explore(brs)
     goal = goal_states(tts, warehouse_goal(brs), brs)
     find_walks(tts, goal, "first-n", n=n, l=25)  # warm-up
@@ -98,7 +101,10 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--n", type=int, default=500)
     ap.add_argument("--json", default=None, help="write the results here")
+    ap.add_argument("--quick", action="store_true", help="intro and example2, one repeat")
     args = ap.parse_args()
+    if args.quick:
+        args.models, args.repeats, args.big = "intro,example2", 1, False
     models = [m.strip() for m in args.models.split(",") if m.strip()]
     if args.big and "warehouse3" not in models:
         models.append("warehouse3")

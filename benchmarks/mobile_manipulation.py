@@ -15,18 +15,19 @@ import statistics
 
 import numpy as np
 
-from airis.mobile_manipulation.run import run, scenario, summary
+from airis.mobile_manipulation.options import Options
+from airis.mobile_manipulation.pipeline import run
 
 GOAL_US = 200.0
 
 
-def measure(sc, controller: str, repeats: int) -> dict:
-    run(sc, "mm", controller)  # warm-up (caches, allocator)
-    per_step, s = [], None
+def measure(task: str, controller: str, repeats: int) -> dict:
+    options = Options(task, controller=controller)  # type: ignore[arg-type]
+    run(options)  # warm-up (caches, allocator)
+    per_step, s = [], {}
     for _ in range(repeats):
-        res = run(sc, "mm", controller)
-        per_step.append(res.us_per_step)
-        s = summary(sc, res)
+        s = run(options).to_json()
+        per_step.append(s["us_per_step"])
     return {
         "us_per_step_median": statistics.median(per_step),
         "us_per_step_spread": max(per_step) - min(per_step),
@@ -46,9 +47,8 @@ def main() -> None:
     args = ap.parse_args()
     out = {}
     for name in ("lissajous", "ellipse"):
-        sc = scenario(name)
-        paper = measure(sc, "paper", args.repeats)
-        qp = measure(sc, "qp", args.repeats)
+        paper = measure(name, "paper", args.repeats)
+        qp = measure(name, "qp", args.repeats)
         out[name] = {"paper": paper, "qp": qp}
         us = paper["us_per_step_median"]
         print(

@@ -5,7 +5,7 @@ against the strong solvers on the same zones (goal: within 2 % of the strongest)
 Strong solvers: OR-Tools (guided local search, ``--ortools-time`` per zone) and, when the
 ``elkai`` package is installed, LKH-3 (``--lkh``, several seconds to a minute per zone); the
 ratio is to the best of them per zone. Run: ``python benchmarks/painting.py [--lkh]
-[--ortools-time 10] [--json OUT]``.
+[--ortools-time 10] [--zones N] [--json OUT]``.
 """
 
 from __future__ import annotations
@@ -17,9 +17,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from airis.painting.mesh import load_mesh
-from airis.painting.pipeline import PaintOptions, paint
-from airis.painting.tsp import distance_matrix, ga_tsp, nn_2opt_tsp, ortools_tsp, tour_length
+from airis.painting.options import Options
+from airis.painting.pipeline import run
+from airis.painting.tours import distance_matrix, ga_tsp, nn_2opt_tsp, ortools_tsp, tour_length
 
 
 def lkh_open_path(points: np.ndarray, runs: int = 1) -> float:
@@ -39,10 +39,10 @@ def main() -> None:
     ap.add_argument("--ortools-time", type=float, default=10.0, help="per zone [s]")
     ap.add_argument("--lkh", action="store_true", help="also run LKH-3 (elkai) per zone")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--zones", type=int, default=None, help="compare on the first N zones only")
     args = ap.parse_args()
-    mesh = load_mesh("car")
     t0 = time.perf_counter()
-    res = paint(mesh, options=PaintOptions(compare_solvers=False))
+    res = run(Options(compare_solvers=False))
     wall = time.perf_counter() - t0
     print(
         f"pipeline (GA drives the program): {wall:.1f} s (goal <= 60 s); {res.compressed_points} "
@@ -52,13 +52,12 @@ def main() -> None:
         print(f"  {k:10s} {v:7.2f} s")
     P = res.program
     rows = []
-    opt = PaintOptions()
-    for z in res.platform_order:
+    opt = Options()
+    for z in res.platform_order[: args.zones]:
         pts = P[P[:, 0] == z, 10:13]
         t = time.perf_counter()
-        budget = max(1.0, opt.ga_seconds_per_1000 * len(pts) / 1000)  # as the pipeline does
-        ga_opt = replace(opt.ga, time_limit_s=budget)
-        ga = ga_tsp(pts, ga_opt, np.random.default_rng(opt.ga.seed + z)).length
+        ga_opt = replace(opt.ga, time_limit_s=opt.ga_budget_s(len(pts)))  # as the pipeline does
+        ga = ga_tsp(pts, ga_opt, np.random.default_rng(opt.seed + z)).length
         t_ga = time.perf_counter() - t
         t = time.perf_counter()
         orl = ortools_tsp(pts, args.ortools_time).length

@@ -22,12 +22,11 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from airis.core.cell import default_cell
 from airis.core.executor import LocalExecutor
-from airis.placement.evaluate import PlacementEvaluator, PlacementProblem
-from airis.placement.scenarios import run_trajectory
-from airis.placement.search import cmaes_search, grid_points, grid_search
-from airis.placement.wear import ratings_for
+from airis.placement import pipeline
+from airis.placement.evaluate import PlacementEvaluator
+from airis.placement.options import Options
+from airis.placement.search import grid_points
 
 
 def timeit(fn, repeat: int = 7, warmup: int = 2) -> tuple[float, float]:
@@ -64,8 +63,8 @@ def dls_ik(robot, fid, T_targets, q0, iters=100, damping=1e-6, tol=1e-10):
 
 def bench_run(run: str, workers: int) -> dict:
     """All measurements for one run; prints them and returns the row."""
-    traj = run_trajectory(run)
-    problem = PlacementProblem("ur3", traj, default_cell(), ratings_for("ur3"))
+    problem = pipeline.problem_for(Options(trajectory=run))
+    traj = problem.trajectory
     ev = PlacementEvaluator(problem)
     pts, _ = grid_points(problem, 0.03)
     rng = np.random.default_rng(0)
@@ -108,11 +107,12 @@ def bench_run(run: str, workers: int) -> dict:
     # --- full grid on the local pool
     with LocalExecutor(workers) as ex:
         t0 = time.perf_counter()
-        grid = grid_search(problem, executor=ex)
+        grid = pipeline.run(Options(trajectory=run), executor=ex).search
         t_grid = time.perf_counter() - t0
         t0 = time.perf_counter()
         budget = int(0.1 * grid.candidates)
-        cm = cmaes_search(problem, executor=ex, budget=budget, seed=0)
+        opts = Options(trajectory=run, search="cmaes", budget=budget, seed=0)
+        cm = pipeline.run(opts, executor=ex).search
         t_cm = time.perf_counter() - t0
     row = {
         "samples": traj.n,

@@ -10,7 +10,9 @@ For each map, trial ``i`` uses seed ``i`` for both sides:
       ``simplifyMax``, with the post-processing vs simplification times. "At equal time" reads
       OMPL's time-length line between its two simplifiers at our post-processing time (clipped
       to its ends); goal: ours shorter or equal;
-    * OMPL's RRT-Connect first-solution time, and the visibility-graph optimum, for context.
+    * OMPL's RRT-Connect first-solution time, and the visibility-graph optimum, for context;
+    * the whole experiment (``pipeline.run``, the one way every caller runs it) in this process
+      against the same trials on ``--workers`` local worker processes (same results).
 
 OMPL calls back into Python for every state and motion check (the same exact
 :class:`MapCollision` checks as ours); one profiled run per map reports the share of OMPL's time
@@ -18,7 +20,8 @@ spent inside those callbacks, i.e. how much of OMPL's time is Python rather than
 
 Each side is warmed up first; medians, quartiles and success rates are printed and written.
 
-Run: ``python benchmarks/rrt.py [--maps map1,map2,map3,map4] [--trials 20] [--json out.json]``.
+Run: ``python benchmarks/rrt.py [--maps map1,map2,map3,map4] [--trials 20] [--workers 2]
+[--json out.json]``.
 """
 
 from __future__ import annotations
@@ -30,8 +33,12 @@ import time
 
 import numpy as np
 
-from airis.core.polygon_map import MapCollision, resolve_map
+from airis.core.executor import LocalExecutor
+from airis.planning.collision import MapCollision
 from airis.planning.ompl_baseline import ompl_plan, ompl_plan_profiled
+from airis.planning.options import Options
+from airis.planning.pipeline import run
+from airis.planning.polygon_map import resolve_map
 from airis.planning.postprocess import midpoint_interpolation, path_length
 from airis.planning.rrt import RRTOptions, rrt_map
 from airis.planning.visibility import shortest_path
@@ -149,8 +156,33 @@ def bench_map(name: str, trials: int, warmup: int, time_limit: float, max_sample
     return row
 
 
-def _fmt(s: dict) -> str:
-    return f"{s['median']:8.1f} [{s['q1']:7.1f}, {s['q3']:7.1f}]"
+def bench_pipeline(names: list[str], trials: int, workers: int, repeats: int = 3) -> dict:
+    """Wall time of ``pipeline.run`` per map in process vs on local workers (warm pool)."""
+    rows = {}
+    with LocalExecutor(workers) as ex:
+        for name in names:
+            opts = Options(map=name, trials=trials)
+            run(opts)
+            run(opts, executor=ex)  # warm up: imports, the workers' collision checkers
+            walls: dict[str, list[float]] = {"inprocess": [], "local": []}
+            for _ in range(repeats):
+                for kind, executor in (("inprocess", None), ("local", ex)):
+                    t0 = time.perf_counter()
+                    run(opts, executor=executor)
+                    walls[kind].append(time.perf_counter() - t0)
+            row = {k: stats(v) for k, v in walls.items()}
+            row["ratio_local_over_inprocess"] = row["local"]["median"] / row["inprocess"]["median"]
+            print(
+                f"pipeline.run {name}, {trials} trials: in process {_fmt(row['inprocess'], 1e3)}"
+                f" ms, {workers} workers {_fmt(row['local'], 1e3)} ms "
+                f"(ratio {row['ratio_local_over_inprocess']:.2f})"
+            )
+            rows[name] = row
+    return rows
+
+
+def _fmt(s: dict, scale: float = 1.0) -> str:
+    return f"{scale * s['median']:8.1f} [{scale * s['q1']:7.1f}, {scale * s['q3']:7.1f}]"
 
 
 def print_row(row: dict) -> None:
@@ -205,15 +237,18 @@ def main() -> None:
     ap.add_argument("--warmup", type=int, default=2)
     ap.add_argument("--time-limit", type=float, default=30.0, help="OMPL budget per run [s]")
     ap.add_argument("--max-samples", type=int, default=20000, help="our RRT's sample budget")
+    ap.add_argument("--workers", type=int, default=2, help="workers of the pipeline row")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
+    maps = args.maps.split(",")
     report = {
         "step": STEP,
         "epsilon": EPSILON,
         "maps": {
             name: bench_map(name, args.trials, args.warmup, args.time_limit, args.max_samples)
-            for name in args.maps.split(",")
+            for name in maps
         },
+        "pipeline": bench_pipeline(maps, args.trials, args.workers),
     }
     if args.json:
         with open(args.json, "w") as fh:

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 from airis.bigraphs.gantt import plot_gantt, plot_states
-from airis.bigraphs.parser import data_path, load_brs
-from airis.bigraphs.planning import parse_walk, transition_functions
+from airis.bigraphs.parser import load_brs, model_path
+from airis.bigraphs.statespace import transition_functions
 from airis.bigraphs.tts import explore
 from airis.bigraphs.verify import verify_walk
+from airis.bigraphs.walks import parse_walk
 
 
 def test_gantt_and_states_pngs(tmp_path):
-    brs = load_brs(data_path("example2.big"))
+    brs = load_brs(model_path("example2"))
     tts = explore(brs)
     w = parse_walk(tts, "r1,r1,r2,r2")
     g = plot_gantt(w, tts, tmp_path / "gantt.png")
@@ -22,7 +23,7 @@ def test_gantt_and_states_pngs(tmp_path):
 
 def test_schedule_runs_in_parallel():
     """Both robots act in parallel (Fig. 10): each does r1 in [0, 1) and r2 in [1, 2)."""
-    tts = explore(load_brs(data_path("example2.big")))
+    tts = explore(load_brs(model_path("example2")))
     w = parse_walk(tts, "r1,r1,r2,r2")
     acts = w.schedule(transition_functions(tts))
     spans = sorted((a.objects, a.rule, a.start, a.end) for a in acts)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from airis.bigraphs.bigraph import canonical_key
-from airis.bigraphs.matching import matches, rewrite
+from airis.bigraphs.matching import Pattern, as_pattern, matches, rewrite
 from airis.bigraphs.parser import parse_brs
 
 SIG = """ctrl A = 0;
@@ -116,3 +116,19 @@ def test_rewrite_links_fresh_edges_and_names():
     new, _ = rewrite(s, rule, ms[0])
     expect = model("big s = /e (K{e} | K{e}) | /z (K{z} | K{z});\n").bigraphs["s"]
     assert canonical_key(new) == canonical_key(expect)
+
+
+def test_pattern_api_matches_and_occurs():
+    m = model("big s = A.(U | U) | B;\nbig p = A.(U | id);\nbig q = B.U;\n")
+    pattern = Pattern(m.bigraphs["p"])
+    assert list(pattern.iter_matches(m.bigraphs["s"])) == matches(m.bigraphs["p"], m.bigraphs["s"])
+    assert pattern.occurs(m.bigraphs["s"])
+    assert not Pattern(m.bigraphs["q"]).occurs(m.bigraphs["s"])
+
+
+def test_as_pattern_drops_root_sites():
+    m = model("big s = A.(U | U) | B;\nbig p = A.(U | id) | id;\n")
+    p = m.bigraphs["p"]
+    with pytest.raises(ValueError, match="site directly under a redex root"):
+        Pattern(p)
+    assert Pattern(as_pattern(p)).occurs(m.bigraphs["s"])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from airis.bigraphs.bigraph import canonical_key, format_big
-from airis.bigraphs.parser import BigraphSyntaxError, data_path, load_brs, parse_brs
+from airis.bigraphs.parser import BigraphSyntaxError, load_brs, model_path, parse_brs
 from airis.errors import InputError
 
 HEAD = """ctrl A = 0;
@@ -72,7 +72,7 @@ def test_default_tracking_pairs_nodes_of_each_control_in_order():
 
 def test_shipped_models_load_and_print_back():
     for name in ["intro", "example1", "example1_fixed", "example2", "warehouse", "warehouse3"]:
-        m = load_brs(data_path(name + ".big"))
+        m = load_brs(model_path(name))
         s0 = m.initial
         text = "".join(
             f"{'atomic ' if c.atomic else ''}ctrl {c.name} = {c.arity};\n"
@@ -131,5 +131,5 @@ def test_unknown_rule_and_other_validation():
 
 
 def test_missing_file_is_an_input_error(tmp_path):
-    with pytest.raises(InputError, match="cannot read"):
+    with pytest.raises(InputError, match="file not found"):
         load_brs(tmp_path / "none.big")

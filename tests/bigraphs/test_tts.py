@@ -10,7 +10,7 @@ from math import comb
 import pytest
 
 from airis.bigraphs.bigraph import canonical_key
-from airis.bigraphs.parser import data_path, load_brs, parse_brs
+from airis.bigraphs.parser import load_brs, model_path, parse_brs
 from airis.bigraphs.tts import explore, from_json, objects_along, to_dot, to_json
 
 
@@ -39,7 +39,7 @@ def test_tokens_among_places_count(k, m):
 
 
 def test_intro_model_matches_table_3():
-    tts = explore(load_brs(data_path("intro.big")))
+    tts = explore(load_brs(model_path("intro")))
     assert len(tts.states) == 3 and len(tts.transitions) == 4
     rows = [(t.label, t.src, t.dst, t.rule, t.agents, t.duration) for t in tts.transitions]
     assert rows == [
@@ -59,12 +59,12 @@ def test_intro_model_matches_table_3():
 
 
 def test_paper_examples():
-    e2 = explore(load_brs(data_path("example2.big")))
+    e2 = explore(load_brs(model_path("example2")))
     assert (len(e2.states), len(e2.transitions)) == (6, 8)  # Table 17
-    e1 = explore(load_brs(data_path("example1.big")))
+    e1 = explore(load_brs(model_path("example1")))
     assert (len(e1.states), len(e1.transitions)) == (3, 2)  # Table 14
     assert e1.objects == {1: "B", 2: "B"}  # O is (wrongly) environment
-    fixed = explore(load_brs(data_path("example1_fixed.big")))
+    fixed = explore(load_brs(model_path("example1_fixed")))
     assert fixed.objects == {1: "B", 2: "O", 3: "B"}
     mov1 = next(t for t in fixed.transitions if t.rule == "mov1")
     assert mov1.agents == (1,) and mov1.objects == (1, 2)
@@ -79,7 +79,7 @@ def test_limits_truncate():
 
 
 def test_exports_parse_back():
-    brs = load_brs(data_path("example2.big"))
+    brs = load_brs(model_path("example2"))
     tts = explore(brs)
     data = json.loads(to_json(tts))
     assert len(data["states"]) == 6 and len(data["transitions"]) == 8
@@ -102,7 +102,7 @@ def test_exports_parse_back():
 
 
 def test_warehouse_two_robots():
-    brs = load_brs(data_path("warehouse.big"))
+    brs = load_brs(model_path("warehouse"))
     t0 = time.perf_counter()
     tts = explore(brs, keep_matches=False)
     seconds = time.perf_counter() - t0
@@ -115,7 +115,7 @@ def test_warehouse_two_robots():
 
 @pytest.mark.slow
 def test_warehouse_three_robots():
-    tts = explore(load_brs(data_path("warehouse3.big")), keep_matches=False)
+    tts = explore(load_brs(model_path("warehouse3")), keep_matches=False)
     # paper: 5765 states / 70 701 transitions
     assert 0.5 < len(tts.states) / 5765 < 2
     assert 0.5 < len(tts.transitions) / 70701 < 2

@@ -9,15 +9,17 @@ from __future__ import annotations
 import pytest
 
 from airis.bigraphs.bigraph import isomorphic
-from airis.bigraphs.parser import data_path, load_brs
-from airis.bigraphs.planning import find_walks, goal_states, parse_walk
+from airis.bigraphs.goals import goal_states
+from airis.bigraphs.parser import load_brs, model_path
+from airis.bigraphs.search import find_walks
 from airis.bigraphs.tts import explore
 from airis.bigraphs.verify import ModelError, extend_walk, verify_walk
+from airis.bigraphs.walks import parse_walk
 from airis.errors import AirisError
 
 
 def model(name):
-    brs = load_brs(data_path(f"{name}.big"))
+    brs = load_brs(model_path(name))
     return brs, explore(brs)
 
 
@@ -146,7 +148,7 @@ def test_example2_forbidden_pattern_and_max_time():
     brs, tts = model("example2")
     w, _ = example2_walk(brs, tts)
     two_in_at2 = brs.bigraphs.get("two_in_at2")
-    from airis.bigraphs.planning import named_pattern
+    from airis.bigraphs.goals import named_pattern
 
     pattern = two_in_at2 or named_pattern(brs, "AT2.(B | B)")
     res = verify_walk(brs, tts, w, forbidden=[pattern])

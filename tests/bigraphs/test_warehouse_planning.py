@@ -10,16 +10,18 @@ import tracemalloc
 
 import pytest
 
-from airis.bigraphs.parser import data_path, load_brs
-from airis.bigraphs.planning import find_walks, goal_states, transition_functions
+from airis.bigraphs.goals import goal_states
+from airis.bigraphs.parser import load_brs, model_path
 from airis.bigraphs.reproduce import collision_patterns, warehouse_goal
+from airis.bigraphs.search import find_walks
+from airis.bigraphs.statespace import transition_functions
 from airis.bigraphs.tts import explore
 from airis.bigraphs.verify import verify_walk
 
 
 @pytest.fixture(scope="module")
 def warehouse():
-    brs = load_brs(data_path("warehouse.big"))
+    brs = load_brs(model_path("warehouse"))
     tts = explore(brs)
     return brs, tts, goal_states(tts, warehouse_goal(brs), brs)
 
@@ -70,6 +72,6 @@ def test_mission_time_20_needs_two_robots_and_18_steps(warehouse):
 
 @pytest.mark.slow
 def test_warehouse3_size_is_the_papers_order():
-    tts = explore(load_brs(data_path("warehouse3.big")))
+    tts = explore(load_brs(model_path("warehouse3")))
     assert 5765 / 3 < len(tts.states) < 5765 * 3
     assert 70701 / 3 < len(tts.transitions) < 70701 * 3

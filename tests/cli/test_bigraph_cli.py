@@ -19,7 +19,7 @@ def run(*args):
 
 
 def test_explore_json():
-    r = run("explore", "intro", "--json")
+    r = run("explore", "intro", "--json", "--memory")
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert set(d) >= {"states", "transitions", "runtime_s", "peak_memory_mb"}
@@ -120,3 +120,24 @@ def test_every_command_runs_with_no_arguments():
         assert r.exit_code == 0, (cmd, r.output)
     r = main_runner.invoke(main_app, ["bigraph", "plan", "example2"])
     assert r.exit_code == 2 and "--goal is required" in r.stderr
+
+
+def test_explore_memory_only_when_asked_and_out(tmp_path):
+    r = run("explore", "intro", "--json", "--out", str(tmp_path / "run"))
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["peak_memory_mb"] is None  # the run time is never measured under tracemalloc
+    saved = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert saved["states"] == d["states"] and (tmp_path / "run" / "tts.dot").is_file()
+
+
+def test_output_paths_are_checked_before_the_work(tmp_path):
+    (tmp_path / "adir").mkdir()
+    r = run("verify", "example2", "--walk", "r1,r1,r2,r2", "--states", str(tmp_path / "adir"))
+    assert r.exit_code == 2 and "--states" in r.stderr
+    r = run("plan", "intro", "--gantt", str(tmp_path / "adir"))
+    assert r.exit_code == 2 and "--gantt" in r.stderr
+    r = run("explore", "intro", "--max-states", "0")
+    assert r.exit_code == 2 and "--max-states" in r.stderr
+    r = run("verify", "intro", "--walk", "")
+    assert r.exit_code == 2 and "--walk" in r.stderr

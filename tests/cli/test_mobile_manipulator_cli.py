@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 
 from airis.cli.main import app
 from airis.core.trajectory import PoseTrajectory, write_tum
-from airis.mobile_manipulation.run import default_start, scenario
+from airis.mobile_manipulation.scenario import default_start, scenario
 
 runner = CliRunner()
 
@@ -104,3 +104,29 @@ def test_bad_robot_options(args, what):
     assert r.exit_code == 2, r.output
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and what in lines[0]
+
+
+@pytest.mark.parametrize("content", [b"<robot name='x'><link name='a'/><joint", b"hello\n", b""])
+def test_bad_urdf_is_one_line_without_parser_noise(tmp_path, content):
+    """In a real process (fd 2 not captured): the C++ URDF parser prints nothing."""
+    import subprocess
+    import sys
+
+    f = tmp_path / "arm.urdf"
+    f.write_bytes(content)
+    r = subprocess.run(
+        [sys.executable, "-m", "airis.cli.main", "mobile-manipulator", "--trajectory",
+         "ellipse", "--arm", str(f)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert r.returncode == 2 and r.stdout == ""
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "arm.urdf" in lines[0]
+
+
+def test_infeasible_run_exits_1_and_writes_nothing(tmp_path):
+    r = runner.invoke(app, ["mobile-manipulator", "--objective", "arm", "--json",
+                            "--out", str(tmp_path / "j.csv")])  # fmt: skip
+    assert r.exit_code == 1 and r.stdout.strip() == ""
+    assert "infeasible" in r.stderr and "step" in r.stderr
+    assert not any(tmp_path.iterdir())

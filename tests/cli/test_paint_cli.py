@@ -8,7 +8,8 @@ from typer.testing import CliRunner
 from airis.cli.main import app
 
 runner = CliRunner()
-SMALL = ["--region", "box:-500,-500,1400,500,500,2000", "--solver", "2opt", "--no-compare"]
+SMALL = ["--region", "box:-500,-500,1400,500,500,2000", "--solver", "2opt", "--no-compare",
+         "--executor", "inprocess"]  # fmt: skip
 
 
 def test_json_program_and_plots(tmp_path):
@@ -67,3 +68,14 @@ def test_unreachable_region_exit_1(tmp_path):
                             "--solver", "2opt", "--program", str(prog)])  # fmt: skip
     assert r.exit_code == 1 and "no platform position can reach" in r.stderr
     assert not prog.exists()
+
+
+def test_out_folder_and_one_png(tmp_path):
+    r = runner.invoke(app, ["paint", *SMALL, "--plot", str(tmp_path / "main.png"), "--out",
+                            str(tmp_path / "run"), "--json"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["plots"] == [str(tmp_path / "main.png")]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["main.png", "run"]
+    assert (tmp_path / "run" / "program.csv").is_file()
+    assert json.loads((tmp_path / "run" / "config.json").read_text())["solver"] == "2opt"

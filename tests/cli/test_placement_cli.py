@@ -7,8 +7,8 @@ import pytest
 from typer.testing import CliRunner
 
 from airis.cli.main import app
-from airis.core.paths import Arc, CartesianPath
 from airis.core.trajectory import write_tum
+from airis.placement.paths import Arc, CartesianPath
 from airis.placement.scenarios import run_trajectory
 
 runner = CliRunner()
@@ -33,6 +33,14 @@ def test_table_output_and_plot(tmp_path):
     r = runner.invoke(app, ["placement", "--trajectory", "B2", *SMALL, "--plot", str(png)])
     assert r.exit_code == 0, r.output
     assert "imp_A^B" in r.stdout and png.stat().st_size > 1000
+
+
+def test_plot_folder_gets_heatmap_png(tmp_path):
+    r = runner.invoke(
+        app, ["placement", "--trajectory", "B2", *SMALL, "--plot", str(tmp_path / "f")]
+    )
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "f" / "heatmap.png").stat().st_size > 1000
 
 
 def test_user_tum_file_and_out_folder(tmp_path):

@@ -9,7 +9,7 @@ from shapely.geometry import LineString, Polygon
 from typer.testing import CliRunner
 
 from airis.cli.main import app
-from airis.core.polygon_map import resolve_map
+from airis.planning.polygon_map import resolve_map
 
 runner = CliRunner()
 
@@ -100,3 +100,36 @@ def test_exhausted_budget_is_exit_1_with_the_budget():
     r = runner.invoke(app, ["rrt", "--map", "map1", "--trials", "1", "--max-samples", "20"])
     assert r.exit_code == 1
     assert "20 samples" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_plot_folder_out_folder_and_workers_give_the_same_json(tmp_path):
+    base = ["rrt", "--map", "map3", "--trials", "4", "--seed", "2", "--json"]
+    figs, run = tmp_path / "figs", tmp_path / "run"
+    r = runner.invoke(app, [*base, "--plot", str(figs), "--out", str(run)])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["plot"] == str(figs / "paths.png")
+    assert (figs / "paths.png").stat().st_size > 10_000
+    assert json.loads((run / "result.json").read_text()) == d
+    assert json.loads((run / "config.json").read_text())["trials"] == 4
+    assert (run / "paths.png").is_file()
+    r = runner.invoke(app, [*base, "--executor", "local", "--workers", "2"])
+    assert r.exit_code == 0, r.output
+    timing = {"mean_time_ms", "mean_postprocess_ms", "median_postprocess_ms"}
+
+    def strip(doc):
+        return {k: ({f: x for f, x in v.items() if f not in timing} if isinstance(v, dict) else v)
+                for k, v in doc.items() if k != "plot"}  # fmt: skip
+
+    assert strip(json.loads(r.stdout)) == strip(d)
+
+
+def test_bowtie_obstacle_is_reported_as_self_intersecting(tmp_path):
+    f = tmp_path / "m.yaml"
+    f.write_text("bounds: [0, 0, 100, 100]\nstart: [5, 5]\ngoal: [95, 95]\n"
+                 "obstacles:\n  - [[40, 40], [60, 60], [60, 40], [40, 60]]\n")  # fmt: skip
+    r = runner.invoke(app, ["rrt", "--map", str(f), "--trials", "1"])
+    assert r.exit_code == 2
+    assert r.stderr.strip() == (
+        f"error: {f}:5: obstacles[0]: polygon is not simple: it self-intersects at (50, 50)"
+    )

@@ -24,9 +24,9 @@ from airis.core.dh import (
     build_model,
     dh_transform,
 )
-from airis.core.mobile_manipulator import itri_dh_table as paper01_table
 from airis.core.robot import load_example_robot
 from airis.errors import InputError
+from airis.mobile_manipulation.mobile_manipulator import itri_dh_table as paper01_table
 
 PI = math.pi
 

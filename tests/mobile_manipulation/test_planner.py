@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from airis.core.geometry import matrix_to_quat
-from airis.core.manipulability import manipulabilities, maximum_manipulability
-from airis.core.mobile_manipulator import (
+from airis.mobile_manipulation.controllers.paper import PlannerOptions, plan
+from airis.mobile_manipulation.manipulability import manipulabilities, maximum_manipulability
+from airis.mobile_manipulation.mobile_manipulator import (
     ITRI_A_ZPJ_FIXED,
     ITRI_A_ZPJ_PRINTED,
     itri_mobile_manipulator,
 )
-from airis.mobile_manipulation.planner import PlannerOptions, plan
 from airis.mobile_manipulation.task import elliptic_arc, lissajous
 
 #: Sec. 5.4 start: x_p, y_p, theta_p, z_pj and the arm of Sec. 5.3.

@@ -1,9 +1,12 @@
-"""Planner helpers: exact unicycle integration and the Fig. 9 objective gradients."""
+"""Loop and controller helpers: exact unicycle integration and the Fig. 9 objective
+gradients."""
 
 import numpy as np
 import pytest
 
-from airis.mobile_manipulation.planner import PlannerOptions, integrate, objective_gradient
+from airis.mobile_manipulation.controllers.paper import PlannerOptions
+from airis.mobile_manipulation.loop import integrate
+from airis.mobile_manipulation.objectives import objective_gradient
 
 
 def test_unicycle_step_is_exact_on_a_circle():
@@ -37,14 +40,15 @@ def test_objective_gradients():
 
 
 def test_quat_from_matrix_matches_scipy():
+    """The loop's quaternion of one matrix (core.geometry's scalar path)."""
     from scipy.spatial.transform import Rotation
 
-    from airis.mobile_manipulation.planner import quat_from_matrix
+    from airis.core.geometry import matrix_to_quat
 
     rots = Rotation.random(200, random_state=3)
     special = Rotation.from_euler("xyz", [[np.pi, 0, 0], [0, np.pi, 0], [0, 0, np.pi], [0, 0, 0]])
     for r in [*rots, *special]:
         ref = r.as_quat(canonical=True)
-        got = quat_from_matrix(r.as_matrix())
+        got = matrix_to_quat(r.as_matrix())
         assert np.allclose(got, ref, atol=1e-12) or np.allclose(got, -ref, atol=1e-12)
         assert got[3] >= 0

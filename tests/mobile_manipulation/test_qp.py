@@ -6,11 +6,12 @@ from functools import cache, partial
 import numpy as np
 import pytest
 
-from airis.core.manipulability import manipulabilities
-from airis.core.self_collision import PlatformBox, PlatformClearance
-from airis.mobile_manipulation.planner import PlannerOptions, plan
-from airis.mobile_manipulation.qp import QPOptions, plan_qp
-from airis.mobile_manipulation.run import scenario, summary
+from airis.mobile_manipulation.controllers.paper import PlannerOptions, plan
+from airis.mobile_manipulation.controllers.qp import QPOptions, plan_qp
+from airis.mobile_manipulation.manipulability import manipulabilities
+from airis.mobile_manipulation.result import summary
+from airis.mobile_manipulation.scenario import scenario
+from airis.mobile_manipulation.self_collision import PlatformBox, PlatformClearance
 
 pytest.importorskip("qpsolvers")
 

@@ -12,9 +12,9 @@ from airis.mobile_manipulation.weights import (
     collision_criterion,
     collision_criterion_derivative,
     combine,
-    distance_gradient_fixed_point,
     joint_limit_criterion,
     joint_limit_gradient,
+    plane_distance,
     weights_from_gradient,
 )
 
@@ -95,17 +95,27 @@ def test_collision_criterion_derivative_and_distance_gradient():
         h = 1e-8
         fd = (collision_criterion(d + h) - collision_criterion(d - h)) / (2 * h)
         assert collision_criterion_derivative(d) == pytest.approx(fd, rel=1e-5)
-    # Eq. 22 vs finite differences for p1 = A q (a linear "robot")
+    # Eq. 22 for the planner's point/plane pairs, p1 = A q (a linear "robot"): against
+    # finite differences of the signed distance, and J1^T (p1 - p2) / d with p2 the foot
+    # of p1 on the plane (the fixed point of Eq. 22) while d > 0
     rng = np.random.default_rng(1)
     A = rng.normal(size=(3, 4))
-    p2 = np.array([0.3, -0.2, 0.5])
     q = rng.normal(size=4)
-    g = distance_gradient_fixed_point(A @ q, p2, A)
-    fd = [
-        (np.linalg.norm(A @ (q + e) - p2) - np.linalg.norm(A @ (q - e) - p2)) / 2e-7
-        for e in np.eye(4) * 1e-7
-    ]
-    np.testing.assert_allclose(g, fd, rtol=1e-6)
+    for axis in range(3):
+        for plane in ((A @ q)[axis] - 0.3, (A @ q)[axis] + 0.2):
+            d, g = plane_distance(A @ q, A, axis, plane)
+            assert d == pytest.approx((A @ q)[axis] - plane)
+            fd = [
+                (plane_distance(A @ (q + e), A, axis, plane)[0]
+                 - plane_distance(A @ (q - e), A, axis, plane)[0]) / 2e-7
+                for e in np.eye(4) * 1e-7
+            ]  # fmt: skip
+            np.testing.assert_allclose(g, fd, rtol=1e-6)
+            if d > 0:
+                p1 = A @ q
+                p2 = p1.copy()
+                p2[axis] = plane
+                np.testing.assert_allclose(g, A.T @ (p1 - p2) / np.linalg.norm(p1 - p2))
 
 
 def test_orientation_error_corrected_sign():

@@ -142,3 +142,31 @@ def test_car_roof_envelope_matches_paper(car):
     assert z.max() - z.min() < 700.0  # fits (nearly) the 602 mm working cylinder
     # the roof region is the greenhouse: nothing of the lower body is selected
     assert np.all(car.triangles_center[faces, 2] > 1000.0)
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+def test_non_finite_vertices_are_named_as_such(tmp_path, value):
+    path = tmp_path / "nan.stl"
+    path.write_bytes(
+        b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 "
+        + value.encode()
+        + b"\nvertex 0 1 0\nendloop\nendfacet\nendsolid x\n"
+    )
+    with pytest.raises(InputError, match="non-finite") as err:
+        load_mesh(path)
+    assert err.value.path == path
+
+
+def test_truncated_files_are_refused(tmp_path):
+    text = car_stl_path().read_bytes()
+    cut = tmp_path / "cut.stl"
+    cut.write_bytes(text[: len(text) // 2])
+    with pytest.raises(InputError, match="truncated"):
+        load_mesh(cut)
+    binary = tmp_path / "bin.stl"
+    trimesh.creation.box(extents=(1.0, 1.0, 1.0)).export(binary, file_type="stl")
+    assert len(load_mesh(binary).faces) == 12
+    data = binary.read_bytes()
+    binary.write_bytes(data[:-10])
+    with pytest.raises(InputError, match="not an STL file"):
+        load_mesh(binary)

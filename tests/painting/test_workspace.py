@@ -3,7 +3,7 @@
 References: the paper's numbers (θ = −0.54 rad, radius 727 mm, height 602 mm; ERRATA 04:
 −0.543 rad, 727.6 mm, 602.4 mm), a numerical maximization of Eq. 13, random inscribed
 cylinders (none larger), the classic symmetric optimum ``V = 4πr³/(3√3)``, and the
-analytic IK of airis.painting.kinematics.
+analytic IK of airis.painting.ik.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from airis.errors import InfeasibleError, InputError
-from airis.painting import kinematics as K
+from airis.painting import ik, nine_axis
 from airis.painting.workspace import (
     Cylinder,
     in_recommended,
@@ -61,10 +61,10 @@ def test_matches_numerical_maximum_of_eq13():
 def test_placement_in_base_and_platform_frames():
     cyl = workspace_cylinder()
     # Ball centred on the shoulder, d1 along joint 1's axis; the arm hangs (Rot(x, π)).
-    assert cyl.centre_base == (0.0, 0.0, K.TABLE1_DH.rows[0].d)
+    assert cyl.centre_base == (0.0, 0.0, nine_axis.TABLE1_DH.rows[0].d)
     assert np.allclose(cyl.centre_platform, [0.0, 0.0, -89.2])
     assert np.allclose(cyl.axis_platform, [0.0, 0.0, 1.0])
-    assert np.allclose(cyl.centre_platform, K.shoulder_position())
+    assert np.allclose(cyl.centre_platform, nine_axis.shoulder_position())
 
 
 def test_cylinder_inside_reach_ball_and_below_top_plane():
@@ -159,9 +159,9 @@ def test_targets_in_recommended_uses_flange_points():
     rng = np.random.default_rng(2)
     q = rng.uniform(-math.pi, math.pi, (500, 6))
     p = np.array([300.0, 200.0, 1000.0])
-    T = K.fk(p, q)
+    T = nine_axis.fk(p, q)
     mask = targets_in_recommended(T, cyl, p)
-    assert np.array_equal(mask, in_recommended(K.flange_positions(T), cyl, p))
+    assert np.array_equal(mask, in_recommended(nine_axis.flange_positions(T), cyl, p))
     assert 0 < mask.sum() < len(mask)
 
 
@@ -177,11 +177,11 @@ def test_recommended_points_have_analytic_solutions_for_vertical_spray():
     T[:, :3, 0] = np.c_[np.cos(yaw), np.sin(yaw), np.zeros(len(pts))]
     T[:, :3, 1] = np.c_[np.sin(yaw), -np.cos(yaw), np.zeros(len(pts))]
     T[:, :3, 2] = [0.0, 0.0, -1.0]
-    T[:, :3, 3] = p + pts + T[:, :3, :3] @ K.T_FLANGE_TARGET[:3, 3]
+    T[:, :3, 3] = p + pts + T[:, :3, :3] @ nine_axis.T_FLANGE_TARGET[:3, 3]
     assert targets_in_recommended(T, cyl, p).all()
-    solvable = np.isfinite(K.ik_all(T, p)).all(axis=-1).any(axis=-1)
+    solvable = np.isfinite(ik.ik_all(T, p)).all(axis=-1).any(axis=-1)
     rho = np.hypot(*(pts - cyl.centre_platform)[:, :2].T)
-    d4 = K.TABLE1_DH.rows[3].d
+    d4 = nine_axis.TABLE1_DH.rows[3].d
     assert solvable[rho > d4 + 1e-6].all()
     assert not solvable[rho < d4 - 1e-6].any()
 

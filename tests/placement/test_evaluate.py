@@ -38,15 +38,16 @@ from hypothesis import strategies as st
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from airis.core.cell import Cell, default_cell
-from airis.core.collision import Box, CollisionChecker, Mesh
 from airis.core.executor import InProcessExecutor, LocalExecutor
-from airis.core.paths import load_path_spec
 from airis.core.robot import collision_exclusions_srdf, example_robot_urdf, load_urdf
 from airis.core.trajectory import PoseTrajectory
-from airis.core.ur_ik import URKinematics, limit_fit, track_branches
+from airis.core.ur_ik import URKinematics
 from airis.errors import InfeasibleError
+from airis.placement.branches import limit_fit, track_branches
+from airis.placement.cell import Cell, default_cell
+from airis.placement.collision import Box, CollisionChecker, Mesh
 from airis.placement.evaluate import PlacementEvaluator, PlacementProblem, Reason, evaluator_for
+from airis.placement.paths import load_path_spec
 from airis.placement.scenarios import path_file, run_trajectory
 from airis.placement.search import Region, cmaes_search, grid_points, grid_search
 from airis.placement.wear import ratings_for
@@ -145,7 +146,7 @@ def gradient_derivatives(t: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.n
 class CollisionWorld:
     """The robot (translation root joint) and box obstacles, checked per sample.
 
-    Pairs, as documented in airis.core.collision but rebuilt here: robot links (except the
+    Pairs, as documented in airis.placement.collision but rebuilt here: robot links (except the
     mount link ``base_link``) against every obstacle; link pairs whose joints are neither
     equal nor parent/child, minus the SRDF's ``disable_collisions`` and minus the pairs
     already in contact at q = 0.
@@ -446,7 +447,7 @@ def test_chosen_branch_has_the_least_wear_among_valid_branches(case):
 
 def test_torque_matches_mujoco_along_a_placement():
     pytest.importorskip("mujoco")
-    from airis.core.validation import mujoco_inverse_dynamics
+    from airis.placement.validation import mujoco_inverse_dynamics
 
     ev = evaluator("A1")
     res, tr = ev.evaluate([0.09, -0.36, 0.18], trace=True)

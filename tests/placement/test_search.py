@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from airis.core.cell import default_cell
 from airis.core.trajectory import PoseTrajectory
 from airis.errors import InputError
+from airis.placement.cell import default_cell
 from airis.placement.evaluate import PlacementProblem, collision_samples
 from airis.placement.scenarios import check_trajectory, run_trajectory
 from airis.placement.search import Region, cmaes_search, grid_points

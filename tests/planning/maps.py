@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from airis.core.polygon_map import MapCollision, PolygonMap
+from airis.planning.collision import MapCollision
+from airis.planning.polygon_map import PolygonMap
 
 
 def random_map(seed: int, n: int = 8, size: float = 200.0) -> PolygonMap:

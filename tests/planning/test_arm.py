@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 import shapely
 
-from airis.core.polygon_map import PolygonMap
 from airis.errors import InputError
 from airis.planning.arm import (
     ArmPlan,
@@ -21,6 +20,7 @@ from airis.planning.arm import (
     plan_arm,
     plot_arm,
 )
+from airis.planning.polygon_map import PolygonMap
 from airis.planning.postprocess import path_length
 from airis.planning.rrt import RRTOptions
 

@@ -11,9 +11,10 @@ pytest.importorskip("ompl")
 
 import shapely
 
-from airis.core.polygon_map import MapCollision, PolygonMap, circle_polygon
 from airis.errors import InputError
+from airis.planning.collision import MapCollision
 from airis.planning.ompl_baseline import OmplResult, ompl_plan, ompl_plan_profiled
+from airis.planning.polygon_map import PolygonMap, circle_polygon
 from airis.planning.postprocess import (
     midpoint_interpolation,
     path_length,

@@ -9,7 +9,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from airis.core.polygon_map import MapCollision, PolygonMap
+from airis.planning.collision import MapCollision
+from airis.planning.polygon_map import PolygonMap
 from airis.planning.postprocess import (
     midpoint_interpolation,
     midpoint_interpolation_sweep,

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from airis.core.polygon_map import MapCollision, resolve_map
+from airis.planning.collision import MapCollision
+from airis.planning.polygon_map import resolve_map
 from airis.planning.postprocess import path_length
 from airis.planning.rrt import RRTOptions, rrt, rrt_map
 from tests.planning.maps import random_map, shapely_path_free

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from airis.core.polygon_map import MapCollision, PolygonMap, resolve_map
 from airis.errors import InfeasibleError
+from airis.planning.collision import MapCollision
+from airis.planning.polygon_map import PolygonMap, resolve_map
 from airis.planning.visibility import shortest_path
 
 

@@ -16,7 +16,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from airis.bigraphs.planning import Walk, transition_functions
+from airis.bigraphs.statespace import transition_functions
+from airis.bigraphs.walks import Walk
 from airis.core.plotting import pyplot, save_png
 
 if TYPE_CHECKING:

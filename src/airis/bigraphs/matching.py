@@ -24,13 +24,24 @@ reactum uses a parameter twice the copy's nodes track back to the originals.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from airis.bigraphs.bigraph import Bigraph
 
-if TYPE_CHECKING:
-    from airis.bigraphs.tts import TrackingRule
+
+class RewriteRule(Protocol):
+    """What :func:`rewrite` needs of a rule (a :class:`~airis.bigraphs.tts.TrackingRule`)."""
+
+    @property
+    def reactum(self) -> Bigraph: ...
+
+    @property
+    def eta(self) -> tuple[tuple[int, int], ...] | None: ...
+
+    @property
+    def instantiation(self) -> tuple[int, ...] | None: ...
 
 
 @dataclass(frozen=True)
@@ -69,8 +80,19 @@ def check_redex(redex: Bigraph) -> str | None:
     return None
 
 
-class _Pattern:
-    """Precomputed redex structure."""
+class Pattern:
+    """A redex compiled for matching: build it once, search many states with it.
+
+    Example:
+        >>> from airis.bigraphs.parser import load_brs, model_path
+        >>> brs = load_brs(model_path("intro"))
+        >>> pattern = Pattern(brs.rules["r1"].redex)
+        >>> len(list(pattern.iter_matches(brs.initial))), pattern.occurs(brs.bigraphs["s2"])
+        (2, False)
+
+    Raises:
+        ValueError: ``redex`` cannot be matched (:func:`check_redex` says why).
+    """
 
     def __init__(self, redex: Bigraph):
         why = check_redex(redex)
@@ -92,6 +114,27 @@ class _Pattern:
         outer = set(redex.outer_names)
         self.port_kind = [tuple(x in outer for x in ps) for ps in redex.ports]
         self.points = redex.link_points
+
+    def iter_matches(self, state: Bigraph) -> Iterator[Match]:
+        """The occurrences of the redex in the ground ``state``, lazily (see :func:`matches`)."""
+        return _iter_matches(self, state)
+
+    def occurs(self, state: Bigraph) -> bool:
+        """The redex occurs in ``state`` (stops at the first occurrence)."""
+        return next(self.iter_matches(state), None) is not None
+
+
+def as_pattern(b: Bigraph) -> Bigraph:
+    """``b`` with the sites directly under its roots removed, for occurrence tests.
+
+    A redex root already admits any further context beside its nodes, so a root-level site
+    (``AT3.(O | id) | id``) adds nothing to "the pattern occurs", and the matcher rejects it.
+    """
+    if not any(p < 0 for p in b.site_parents):
+        return b
+    return Bigraph(b.controls, b.parents, b.ports, b.n_roots,
+                   tuple(p for p in b.site_parents if p >= 0), b.outer_names, b.inner_names,
+                   b.edges)  # fmt: skip
 
 
 def _active_ok(state: Bigraph) -> list[bool]:
@@ -116,11 +159,10 @@ def matches(redex: Bigraph, state: Bigraph) -> list[Match]:
 
     Occurrences that differ by an automorphism of the redex are all listed.
     """
-    pat = _Pattern(redex)
-    return list(_iter_matches(pat, state))
+    return list(Pattern(redex).iter_matches(state))
 
 
-def _iter_matches(pat: _Pattern, state: Bigraph):
+def _iter_matches(pat: Pattern, state: Bigraph) -> Iterator[Match]:
     redex = pat.redex
     order = pat.order
     nr = redex.n_nodes
@@ -250,7 +292,7 @@ def _iter_matches(pat: _Pattern, state: Bigraph):
     yield from rec(0)
 
 
-def rewrite(state: Bigraph, rule: TrackingRule, match: Match) -> tuple[Bigraph, dict[int, int]]:
+def rewrite(state: Bigraph, rule: RewriteRule, match: Match) -> tuple[Bigraph, dict[int, int]]:
     """Apply ``rule`` at ``match``: replace the redex image by the reactum.
 
     Returns:

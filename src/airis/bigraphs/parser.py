@@ -58,6 +58,7 @@ from airis.bigraphs.tts import (
     interface_problem,
     tracking_problem,
 )
+from airis.core.io import data_path, read_text
 from airis.errors import InputError
 
 
@@ -532,21 +533,31 @@ def parse_brs(text: str, path: str | Path | None = None) -> BRS:
     return p.build()
 
 
-def load_brs(path: str | Path) -> BRS:
-    """Load a ``.big`` file.
+#: the shipped models (``airis/data/bigraphs/<name>.big``)
+MODELS = ("intro", "example1", "example1_fixed", "example2", "warehouse", "warehouse3")
+
+
+def model_path(name: str | Path) -> Path:
+    """The ``.big`` file of a shipped model name (``"intro"``), or ``name`` as a path.
 
     Raises:
-        InputError: the file cannot be read.
+        InputError: ``name`` is neither a shipped model nor a path (a missing file that
+            looks like a path is left to :func:`load_brs`, which names it).
+    """
+    text = str(name)
+    if text in MODELS:
+        return data_path("bigraphs", f"{text}.big")
+    p = Path(text)
+    if not text.strip() or (not p.exists() and not p.suffix and "/" not in text):
+        raise InputError(f"no model {text!r}: give a .big file or one of {', '.join(MODELS)}")
+    return p
+
+
+def load_brs(path: str | Path) -> BRS:
+    """Load a ``.big`` file (read through :func:`airis.core.io.read_text`).
+
+    Raises:
+        InputError: the file is missing, a folder, unreadable, binary or empty.
         BigraphSyntaxError: syntax or validation error, located by line and column.
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise InputError(f"cannot read bigraph model: {err.strerror}", path) from None
-    return parse_brs(text, path)
-
-
-def data_path(name: str) -> Path:
-    """Path of a shipped model in ``airis/data/bigraphs`` (e.g. ``"intro.big"``)."""
-    return Path(__file__).resolve().parent.parent / "data" / "bigraphs" / name
+    return parse_brs(read_text(path), path)

@@ -17,31 +17,33 @@ from __future__ import annotations
 
 import logging
 import time
-import tracemalloc
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 from airis.bigraphs.gantt import plot_gantt, plot_states
-from airis.bigraphs.parser import data_path, load_brs
-from airis.bigraphs.planning import (
-    SearchStats,
+from airis.bigraphs.goals import goal_states, named_pattern
+from airis.bigraphs.parser import load_brs, model_path
+from airis.bigraphs.pipeline import timed, traced_peak_mb
+from airis.bigraphs.search import SearchStats, find_walks
+from airis.bigraphs.statespace import (
     TransitionFunction,
     evaluate,
-    find_walks,
     format_matrix,
-    goal_states,
     initial_matrix,
     make_matrix,
-    named_pattern,
-    parse_walk,
     sat_by_id,
     sat_time,
     step,
+    transition_functions,
     transition_matrix,
 )
 from airis.bigraphs.tts import explore
 from airis.bigraphs.verify import extend_walk, verify_walk
+from airis.bigraphs.walks import parse_walk
+from airis.core.executor import Executor, InProcessExecutor
 from airis.core.report import Report
+from airis.core.system import Budget, Progress, Section, no_progress
 
 log = logging.getLogger(__name__)
 
@@ -100,7 +102,7 @@ def intro_oracles() -> dict:
     for t in range(2):
         mk = step(mk, mf4, t)
         table4[f"M_K^{t + 1}"] = _rule_view(mk)
-    tts = explore(load_brs(data_path("intro.big")))
+    tts = explore(load_brs(model_path("intro")))
     mf = transition_matrix(tts)
     mk = initial_matrix(tts)
     ours, ours_sorted = {}, {}
@@ -127,7 +129,7 @@ def intro_oracles() -> dict:
 
 def example1() -> dict:
     """Example 1: Phase 4 fails for mov2 with c1 = false; the fixed model passes."""
-    brs = load_brs(data_path("example1.big"))
+    brs = load_brs(model_path("example1"))
     tts = explore(brs)
     w = parse_walk(tts, "mov1,mov2")
     res = verify_walk(brs, tts, w)
@@ -140,7 +142,7 @@ def example1() -> dict:
         "c1": None if err is None else err.c1,
         "d": None if err is None else err.d,
     }
-    brs_f = load_brs(data_path("example1_fixed.big"))
+    brs_f = load_brs(model_path("example1_fixed"))
     tts_f = explore(brs_f)
     goal = goal_states(tts_f, "AT3.(B | O | id)", brs_f)
     walks = find_walks(tts_f, goal, "first", brs=brs_f)
@@ -152,7 +154,7 @@ def example1() -> dict:
 
 def example2(figdir: Path | None = None) -> dict:
     """Example 2: the paper's walk (r1, r2 by robot 2, then r1, r2 by robot 1), Table 18."""
-    brs = load_brs(data_path("example2.big"))
+    brs = load_brs(model_path("example2"))
     tts = explore(brs)
     goal = goal_states(tts, "AT3.(B | B)", brs)
     chosen = None
@@ -189,10 +191,8 @@ def example2(figdir: Path | None = None) -> dict:
 
 def _explore_measured(name: str) -> tuple[Any, Any, dict]:
     """Explore a shipped model; run time without tracing (tracemalloc slows Python down)."""
-    brs = load_brs(data_path(f"{name}.big"))
-    t0 = time.perf_counter()
-    tts = explore(brs)
-    dt = time.perf_counter() - t0
+    brs = load_brs(model_path(name))
+    tts, dt = timed(lambda: explore(brs))
     return brs, tts, {"states": len(tts.states), "transitions": len(tts.transitions),
                       "runtime_s": dt, "states_per_s": len(tts.states) / dt}  # fmt: skip
 
@@ -228,20 +228,14 @@ def collision_patterns(brs: Any) -> list:
 def search_measured(tts, goal, strategy: str, *, trace: bool = True, **kw) -> tuple[list, dict]:
     """``find_walks`` with its run time (untraced) and, with ``trace``, its tracemalloc peak."""
     stats = SearchStats()
-    t0 = time.perf_counter()
-    walks = find_walks(tts, goal, strategy, stats=stats, **kw)
-    out = {"runtime_s": time.perf_counter() - t0, "steps": stats.steps, "count": len(walks)}
+    walks, dt = timed(lambda: find_walks(tts, goal, strategy, stats=stats, **kw))
+    out = {"runtime_s": dt, "steps": stats.steps, "count": len(walks)}
     if trace:
-        tracemalloc.start()
-        try:
-            find_walks(tts, goal, strategy, **kw)
-            out["peak_memory_mb"] = tracemalloc.get_traced_memory()[1] / 2**20
-        finally:
-            tracemalloc.stop()
+        out["peak_memory_mb"] = traced_peak_mb(lambda: find_walks(tts, goal, strategy, **kw))
     return walks, out
 
 
-def warehouse(figdir: Path | None = None, *, n: int = 500, big: bool = False) -> dict:
+def warehouse(figdir: Path | None = None, *, n: int = 500) -> dict:
     """The warehouse of Sec. 3.3: sizes, the first walks, T = 20, collisions, memory."""
     out: dict[str, Any] = {}
     brs, tts, size = _explore_measured("warehouse")
@@ -281,9 +275,6 @@ def warehouse(figdir: Path | None = None, *, n: int = 500, big: bool = False) ->
                     best, tts, figdir / f"bigraph_warehouse_{key.split('_')[0]}.png",
                     title=f"warehouse, {what}: {best.length} steps, {best.mission_time} "
                     "time units"))  # fmt: skip
-    if big:
-        _, _, size3 = _explore_measured("warehouse3")
-        out["size3"] = size3
     return out
 
 
@@ -296,8 +287,6 @@ def _summary(tts, walks) -> dict:
 
 
 def _agents_used(tts, w) -> set[int]:
-    from airis.bigraphs.planning import transition_functions
-
     agents = set(tts.agents)
     used: set[int] = set()
     for a in w.schedule(transition_functions(tts)):
@@ -305,16 +294,73 @@ def _agents_used(tts, w) -> set[int]:
     return used
 
 
-def add_to_report(report: Report, figdir: Path, *, big: bool = False) -> dict:
-    """Append the paper-13 section; returns its JSON summary.
+TITLE = "Bigraphs for multi-agent systems (Cybulski & Zieliński, paper 13)"
+
+#: the independent parts of the section, the longest first (they go through the executor)
+PARTS_QUICK = ("warehouse", "example2", "example1", "intro")
+PARTS_FULL = ("warehouse3", *PARTS_QUICK)
+
+
+def compute(part: str, figdir: Path) -> dict:
+    """One independent part of the section (a top-level function: executors pickle it)."""
+    if part == "intro":
+        return intro_oracles()
+    if part == "example1":
+        return example1()
+    if part == "example2":
+        return example2(figdir)
+    if part == "warehouse":
+        return warehouse(figdir)
+    if part == "warehouse3":
+        return _explore_measured("warehouse3")[2]
+    raise ValueError(f"unknown part {part!r}")
+
+
+def section(
+    budget: Budget = "quick",
+    executor: Executor | None = None,
+    out: Path = Path("airis-out/figures/bigraphs"),
+    progress: Progress | None = None,
+) -> Section:
+    """The paper-13 part of ``airis reproduce``.
 
     Args:
-        report: the report.
-        figdir: folder for the PNGs.
-        big: also explore the three-robot warehouse (5765 states in the paper; slow).
+        budget: ``full``: the oracles, Examples 1 and 2, the two-robot warehouse (sizes,
+            walks, T = 20, collisions, memory, Gantt charts) and the three-robot warehouse's
+            exploration; ``quick``: the same without the three-robot exploration (about
+            90 s on its own).
+        executor: where the independent parts run (default: this process).
+        out: folder for the PNGs.
+        progress: ``progress(stage, done, total)``.
+
+    Returns:
+        The section; ``summary`` holds ``intro``, ``table21_ok``, ``example1``,
+        ``example2`` and ``warehouse`` (with ``size3`` for ``full``).
     """
-    figdir.mkdir(parents=True, exist_ok=True)
-    report.heading("Bigraphs for multi-agent systems (Cybulski & Zieliński, paper 13)")
+    t0 = time.perf_counter()
+    progress = progress or no_progress
+    parts = PARTS_FULL if budget == "full" else PARTS_QUICK
+    reduced = [] if budget == "full" else [
+        "the three-robot warehouse (warehouse3, 5765 states / 70 701 transitions in the "
+        "paper) is not explored"
+    ]  # fmt: skip
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ex = executor if executor is not None else InProcessExecutor()
+    progress("bigraphs", 0, len(parts))
+    done = ex.map(partial(compute, figdir=out), parts, chunksize=1,
+                  on_progress=lambda d, t: progress("bigraphs", d, t))  # fmt: skip
+    results = dict(zip(parts, done, strict=True))
+    if "warehouse3" in results:
+        results["warehouse"]["size3"] = results.pop("warehouse3")
+    body = Report("")
+    summary = fill_report(body, results)
+    return Section("bigraphs", TITLE, budget, reduced, body, summary,
+                   elapsed_s=time.perf_counter() - t0)  # fmt: skip
+
+
+def fill_report(report: Report, results: dict[str, dict]) -> dict:
+    """The section's tables and figures from the parts' results; returns its summary."""
     report.paragraph(
         "Walk generation by M_K^{t+1} = M_K^t · M_F (Sec. 2.4), the evaluation function E "
         "(Table 21), the four verification phases (Sec. 2.5) and the non-functional "
@@ -323,7 +369,7 @@ def add_to_report(report: Report, figdir: Path, *, big: bool = False) -> dict:
         "when t_max = 0; the warehouse layout is ours (Fig. 11 is not in the text)."
     )
     out: dict[str, Any] = {}
-    intro = intro_oracles()
+    intro = results["intro"]
     out["intro"] = {k: intro[k] for k in ("M_F_matches", "table4_matches",
                                           "ours_match_up_to_order")}  # fmt: skip
     rows = [
@@ -360,7 +406,7 @@ def add_to_report(report: Report, figdir: Path, *, big: bool = False) -> dict:
     out["table21_ok"] = all(r[-1] == "yes" for r in t21)
     report.table(["i", "t_max (paper)", "E (paper)", "t_max (ours)", "E (ours)", "match"], t21,
                  caption="Table 21: the evaluation function")  # fmt: skip
-    ex1 = example1()
+    ex1 = results["example1"]
     out["example1"] = ex1
     report.table(
         ["model", "paper", "ours"],
@@ -371,7 +417,7 @@ def add_to_report(report: Report, figdir: Path, *, big: bool = False) -> dict:
                     for f in ex1["fixed"])]],
         caption="Example 1: model verification (Sec. 3.1)",
     )  # fmt: skip
-    ex2 = example2(figdir)
+    ex2 = results["example2"]
     out["example2"] = {k: v for k, v in ex2.items() if k != "states"}
     if ex2.get("found"):
         report.table(
@@ -385,11 +431,7 @@ def add_to_report(report: Report, figdir: Path, *, big: bool = False) -> dict:
         )  # fmt: skip
         report.image(ex2["states_png"], "Example 2 states at each time")
         report.image(ex2["gantt_png"], "Example 2 Gantt chart")
-    try:
-        wh = warehouse(figdir, big=big)
-    except FileNotFoundError as err:  # pragma: no cover - shipped with the package
-        report.paragraph(f"warehouse model missing: {err}", note=True)
-        return out
+    wh = results["warehouse"]
     out["warehouse"] = wh
     size_rows = [
         [
@@ -411,12 +453,12 @@ def add_to_report(report: Report, figdir: Path, *, big: bool = False) -> dict:
             ]
         )
     report.table(["model", "states (paper)", "transitions (paper)", "states", "transitions",
-                  "explore [s]"], size_rows,
+                  "explore (s)"], size_rows,
                  caption="Warehouse state spaces (ERRATA 13: orders of magnitude)")  # fmt: skip
     f, t, c = wh["first"], wh["max_time_20"], wh["collision_free"]
     report.table(
         ["search (N = 500)", "paper", "lengths", "mission times", "agents used", "walks",
-         "peak [MB]", "time [s]"],
+         "peak (MB)", "time (s)"],
         [["first N found", "15 steps, 21 time units, one robot (Fig. 12)", str(f["lengths"]),
           str(f["mission_times"]), str(f["agents_used"]), f["count"], f["peak_memory_mb"],
           f["runtime_s"]],

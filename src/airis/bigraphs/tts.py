@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from airis.bigraphs.bigraph import Bigraph, Control, canonical_form, format_big
-from airis.bigraphs.matching import Match, _iter_matches, _Pattern, check_redex, rewrite
+from airis.bigraphs.matching import Match, Pattern, check_redex, rewrite
 from airis.errors import InputError
 
 MISSION_CATEGORIES = ("agent", "passive")
@@ -308,7 +308,7 @@ def explore(
     """
     t0 = time.perf_counter()
     rules = brs.rules
-    patterns = {name: _Pattern(rule.redex) for name, rule in rules.items()}
+    patterns = {name: Pattern(rule.redex) for name, rule in rules.items()}
     init = brs.initial
     key0, order0 = canonical_form(init)
     states = [init]
@@ -332,7 +332,7 @@ def explore(
             for rule_name in klass:
                 rule = rules[rule_name]
                 seen: set = set()
-                for m in _iter_matches(patterns[rule_name], state):
+                for m in patterns[rule_name].iter_matches(state):
                     new, residue = rewrite(state, rule, m)
                     key, order = canonical_form(new)
                     dst = index.get(key)

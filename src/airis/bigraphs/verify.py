@@ -39,17 +39,17 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
-from airis.bigraphs.planning import (
+from airis.bigraphs.matching import Match, Pattern, as_pattern, rewrite
+from airis.bigraphs.statespace import (
     SAT,
     Sync,
     TransitionFunction,
-    Walk,
     initial_sat,
     n_objects,
-    sat_by_id,
     sat_time,
     transition_functions,
 )
+from airis.bigraphs.walks import Walk
 from airis.errors import AirisError
 
 if TYPE_CHECKING:
@@ -228,18 +228,16 @@ def state_of(tts: Any, k: int) -> Bigraph:
 
 
 @lru_cache(maxsize=512)
-def _compiled(redex: Bigraph) -> Any:
-    from airis.bigraphs.matching import _Pattern
-
-    return _Pattern(redex)
+def _compiled(redex: Bigraph) -> Pattern:
+    return Pattern(redex)
 
 
 @lru_cache(maxsize=65536)
-def _occurrence_at(redex: Bigraph, state: Bigraph, want: tuple[tuple[int, int], ...]) -> Any:
+def _occurrence_at(
+    redex: Bigraph, state: Bigraph, want: tuple[tuple[int, int], ...]
+) -> Match | None:
     """The first occurrence of ``redex`` in ``state`` with ``nodes[u] == v`` for ``want``."""
-    from airis.bigraphs.matching import _iter_matches
-
-    for m in _iter_matches(_compiled(redex), state):
+    for m in _compiled(redex).iter_matches(state):
         if all(m.nodes[u] == v for u, v in want):
             return m
     return None
@@ -248,9 +246,7 @@ def _occurrence_at(redex: Bigraph, state: Bigraph, want: tuple[tuple[int, int], 
 @lru_cache(maxsize=65536)
 def occurs(pattern: Bigraph, state: Bigraph) -> bool:
     """``pattern`` occurs in ``state`` (stops at the first occurrence; cached)."""
-    from airis.bigraphs.matching import _iter_matches
-
-    return next(iter(_iter_matches(_compiled(pattern), state)), None) is not None
+    return _compiled(pattern).occurs(state)
 
 
 def _occurrence(redex: Bigraph, state: Bigraph, ui_map: UIMap, m_r: UIMap) -> Any | None:
@@ -287,8 +283,6 @@ def update(
 @lru_cache(maxsize=16384)
 def _rewrite_at(rule: Any, state: Bigraph, want: tuple[tuple[int, int], ...]) -> tuple:
     """``rewrite`` at the occurrence with ``nodes[u] == v`` for ``want`` (cached)."""
-    from airis.bigraphs.matching import rewrite
-
     occ = None
     if len(want) == rule.redex.n_nodes:
         occ = _occurrence_at(redex_of(rule), state, want)
@@ -461,8 +455,6 @@ def state_at_time(s_0: Any, m_0: UIMap, walk: Sequence[WalkElement], i_0: dict[i
 def _pattern_check(p: Any) -> Callable[[Any], bool]:
     if callable(p):
         return p
-    from airis.bigraphs.planning import as_pattern
-
     pattern = as_pattern(p)
     return lambda s: occurs(pattern, s)
 
@@ -537,11 +529,6 @@ def _violations(item: StateAtTime, checks: list, max_time: int | None) -> list[V
         out.append(Violation(item.d, "max-time",
                              f"mission time {sat_time(item.sat)} exceeds {max_time}"))  # fmt: skip
     return out
-
-
-def scenario_sats(walk: Walk) -> SAT:
-    """The final SAT configuration of ``walk`` by object id."""
-    return sat_by_id(walk.sat[-1])
 
 
 __all__ = [

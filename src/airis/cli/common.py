@@ -49,7 +49,7 @@ PlotOpt = Annotated[
 ]
 SeedOpt = Annotated[int, typer.Option("--seed", help="random seed (>= 0)")]
 WorkersOpt = Annotated[
-    int | None, typer.Option("--workers", help="local worker processes (default: all cores)")
+    int | None, typer.Option("--workers", help="local worker processes; all cores when not given")
 ]
 ExecutorOpt = Annotated[
     ExecutorKind, typer.Option("--executor", help="where to run candidates: local, ray, inprocess")

@@ -14,6 +14,7 @@ import sys
 from typing import Annotated
 
 import typer
+from typer.core import TyperGroup
 
 from airis import __version__
 from airis.cli.common import handle_errors
@@ -28,8 +29,32 @@ def _epilog() -> str:
     return "\n\n".join(["\b\n" + "\n".join(lines)])
 
 
+class _OneLineErrors(TyperGroup):
+    """The root command group: a usage error (unknown flag, bad choice, a word where a
+    number is expected) is one ``error: ...`` line and exit 2, like every airis error,
+    instead of click's three-line usage block."""
+
+    def main(self, *args, standalone_mode: bool = True, **kwargs):
+        if not standalone_mode:
+            return super().main(*args, standalone_mode=False, **kwargs)
+        try:
+            rv = super().main(*args, standalone_mode=False, **kwargs)
+        except typer.Abort:
+            typer.echo("error: aborted", err=True)
+            sys.exit(1)
+        except typer.TyperException as exc:  # click's ClickException and UsageError
+            message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
+            if type(exc).__name__ == "NoArgsIsHelpError":  # a bare group: show its help
+                typer.echo(message)
+                sys.exit(0)
+            typer.echo(f"error: {' '.join(message.split())}", err=True)
+            sys.exit(getattr(exc, "exit_code", 2))
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
 app = typer.Typer(
     name="airis",
+    cls=_OneLineErrors,
     help="Industrial robotics and intelligent systems: run and reproduce the book's methods.",
     epilog=_epilog(),
     no_args_is_help=True,

@@ -10,6 +10,8 @@ from typing import Annotated
 
 import typer
 
+from airis.cli.common import JsonOpt
+
 
 class ObjectiveName(StrEnum):
     mm = "mm"
@@ -34,13 +36,16 @@ class SelfCollision(StrEnum):
     none = "none"
 
 
-def mobile_manipulator(
+def command(
     trajectory: Annotated[
         str, typer.Option(help="lissajous, ellipse, or a TUM pose file (uniform time stamps)")
     ] = "lissajous",
     start: Annotated[
         str | None,
-        typer.Option(help="10 values x_p,y_p,theta_p,z_pj,q_a1..q_a6 [m, rad] (paper's start)"),
+        typer.Option(
+            help="start configuration x_p,y_p,theta_p,z_pj,q_a1..q_a6 in m and rad "
+            "(a URDF arm: x_p,y_p,theta_p,q_arm...; default: the paper's start)"
+        ),
     ] = None,
     objective: Annotated[ObjectiveName, typer.Option(help="manipulability objective F")] = (
         ObjectiveName.mm
@@ -53,94 +58,97 @@ def mobile_manipulator(
         str, typer.Option(help="itri (paper's lift + UR5), ur5 (URDF), or a URDF file")
     ] = "itri",
     ee_frame: Annotated[
-        str | None, typer.Option(help="end-effector frame of a URDF arm (default tool0)")
+        str | None, typer.Option(help="end-effector frame of a URDF arm (tool0 if not given)")
     ] = None,
     self_collision: Annotated[
         SelfCollision | None,
         typer.Option(
             help="paper pairs, coal body-to-platform distances, or none "
-            "(default: paper for itri, coal for a URDF arm)"
+            "(if not given: paper for itri, coal for a URDF arm)"
         ),
     ] = None,
     a_zpj: Annotated[
-        float, typer.Option(help="lift DH offset a [m] (+0.011 fits the paper's starts)")
+        float, typer.Option(help="lift DH offset a in m (+0.011 fits the paper's starts)")
     ] = 0.011,
-    out: Annotated[Path | None, typer.Option(help="write t, q, u per step as CSV")] = None,
-    plot: Annotated[
-        Path | None, typer.Option(help="folder for run.png and replay.html (3-D replay)")
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            help="run folder (config.json, result.json, joints.csv); a path ending "
+            "in .csv writes only the joint CSV (t, q, u per step) there"
+        ),
     ] = None,
-    json_: Annotated[bool, typer.Option("--json", help="print a JSON result")] = False,
+    plot: Annotated[
+        Path | None,
+        typer.Option(
+            help="folder for run.png and replay.html (a 3-D replay); a path ending in .png "
+            "writes only run.png's figure there"
+        ),
+    ] = None,
+    json_: JsonOpt = False,
 ) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from airis.core.results import atomic_write, dumps
-    from airis.errors import InputError
-    from airis.mobile_manipulation.run import RobotSpec, parse_start, run, scenario, summary
+    from airis.cli.common import check_out_dir, check_output_file, check_plot, emit_json
+    from airis.cli.progress import StageProgress
+    from airis.errors import InfeasibleError
+    from airis.mobile_manipulation import pipeline
+    from airis.mobile_manipulation.options import Options, parse_start
 
-    if out is not None and (out.is_dir() or not out.parent.is_dir()):
-        raise InputError("--out must be a file in an existing folder", path=out)
-    if plot is not None and plot.exists() and not plot.is_dir():
-        raise InputError("--plot must be a folder", path=plot)
-    spec = RobotSpec(arm=arm, base=base.value, a_zpj=a_zpj, ee_frame=ee_frame)
-    robot = spec.build()
-    q_start = parse_start(start, robot.nq) if start is not None else None
-    sc = scenario(trajectory, q_start, spec=spec)
-    mode = self_collision.value if self_collision is not None else None
-    from airis.cli.progress import progress_bar
-
-    with progress_bar(Console(stderr=True), quiet=json_) as prog:
-        task = prog.add_task(f"{sc.name} ({controller.value})", total=len(sc.task.t))
-
-        def cb(done: int, total: int) -> None:
-            prog.update(task, completed=done)
-
-        res = run(sc, objective.value, controller.value, mode, on_progress=cb)  # type: ignore[arg-type]
-    result = summary(sc, res)
-    result["objective"] = objective.value
-    result["controller"] = controller.value
-    if plot is not None:
-        from airis.mobile_manipulation.plot import plot_run, write_replay_html
-
-        plot.mkdir(parents=True, exist_ok=True)
-        label = f"{sc.name}: {controller.value} controller, F = {objective.value}"
-        result["plots"] = [
-            str(plot_run(sc, res, plot / "run.png", label)),
-            str(write_replay_html(sc, res, plot / "replay.html", label)),
-        ]
-    if out is not None:
-        import numpy as np
-
-        header = "t," + ",".join(f"q{i}" for i in range(res.q.shape[1]))
-        header += "," + ",".join(f"u{i}" for i in range(res.u.shape[1]))
-        with atomic_write(out) as fh:
-            np.savetxt(fh, np.column_stack([res.t, res.q, res.u]), delimiter=",",
-                       header=header, comments="", fmt="%.10g")  # fmt: skip
-    if json_:
-        typer.echo(dumps(result))
+    # every output path and option is checked before any work
+    csv = out is not None and out.suffix.lower() == ".csv"
+    if csv:
+        check_output_file(out, "--out", suffixes=(".csv",))
     else:
-        t = Table(title=f"{sc.name}: {controller.value} controller, objective {objective.value}")
-        t.add_column("quantity")
-        t.add_column("value", justify="right")
-        rows = [
-            ("steps", str(result["steps"])),
-            ("feasible", "yes" if result["feasible"] else f"no: {result['failure']}"),
-            ("max position error (m)", f"{result['max_position_error']:.2e}"),
-            ("max orientation error", f"{result['max_orientation_error']:.2e}"),
-            ("limit violations", str(result["limit_violations"])),
-            ("Omega_a initial/final/min", _triple(result, "omega_a")),
-            ("Omega_p+a initial/final/min", _triple(result, "omega_pa")),
-            ("min self-collision distance (m)", _num(result["min_self_collision_distance"])),
-            ("min joint-limit margin", f"{result['min_limit_margin']:.4f} "
-             f"({result['min_limit_margin_joint']})"),
-            ("max |u| / u_max", f"{result['max_input_ratio']:.3f}"),
-            ("us per control step", f"{result['us_per_step']:.0f}"),
-        ]  # fmt: skip
-        for k, v in rows:
-            t.add_row(k, v)
-        Console().print(t)
-    if not result["feasible"]:
-        raise typer.Exit(1)
+        check_out_dir(out)
+    plot_target = check_plot(plot)
+    options = Options(
+        trajectory=trajectory,
+        start=parse_start(start) if start is not None else None,
+        objective=objective.value,
+        controller=controller.value,
+        base=base.value,
+        arm=arm,
+        ee_frame=ee_frame,
+        self_collision=self_collision.value if self_collision is not None else None,
+        a_zpj=a_zpj,
+    )  # type: ignore[arg-type]
+    with StageProgress(f"mobile-manipulator ({controller.value})", quiet=json_) as prog:
+        result = pipeline.run(options, progress=prog)
+    if not result.feasible:
+        raise InfeasibleError(f"infeasible: {result.plan.failure}", reason="velocity limits")
+    if plot_target is not None:
+        result.write_plots(plot_target.path)
+    if out is not None:
+        if csv:
+            result.write_csv(out)
+        else:
+            result.write(out)
+    doc = result.to_json()
+    if json_:
+        emit_json(doc)
+        return
+    t = Table(title=f"{doc['trajectory']}: {controller.value} controller, objective "
+              f"{objective.value}")  # fmt: skip
+    t.add_column("quantity")
+    t.add_column("value", justify="right")
+    rows = [
+        ("steps", str(doc["steps"])),
+        ("feasible", "yes" if doc["feasible"] else f"no: {doc['failure']}"),
+        ("max position error (m)", f"{doc['max_position_error']:.2e}"),
+        ("max orientation error", f"{doc['max_orientation_error']:.2e}"),
+        ("limit violations", str(doc["limit_violations"])),
+        ("Omega_a initial/final/min", _triple(doc, "omega_a")),
+        ("Omega_p+a initial/final/min", _triple(doc, "omega_pa")),
+        ("min self-collision distance (m)", _num(doc["min_self_collision_distance"])),
+        ("min joint-limit margin", f"{doc['min_limit_margin']:.4f} "
+         f"({doc['min_limit_margin_joint']})"),
+        ("max |u| / u_max", f"{doc['max_input_ratio']:.3f}"),
+        ("us per control step", f"{doc['us_per_step']:.0f}"),
+    ]  # fmt: skip
+    for k, v in rows:
+        t.add_row(k, v)
+    Console().print(t)
 
 
 def _num(x: float | None) -> str:

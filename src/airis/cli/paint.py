@@ -4,82 +4,117 @@ arguments."""
 
 from __future__ import annotations
 
-from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
+from airis.cli.common import (
+    AddressOpt,
+    ExecutorKind,
+    ExecutorOpt,
+    JsonOpt,
+    OutOpt,
+    PlotOpt,
+    SeedOpt,
+    WorkersOpt,
+)
 
-class SolverName(StrEnum):
-    ga = "ga"
-    ortools = "ortools"
-    two_opt = "2opt"
+#: library parameters whose flag is not ``--`` + the name with dashes
+FLAGS = {
+    "compare_solvers": "--compare",
+    "ga_seconds_per_1000": "--ga-time",
+    "ortools_time_s": "--ortools-time",
+}
 
 
-def paint(
+def command(
     mesh: Annotated[str, typer.Option(help="car (shipped) or an STL file (ASCII/binary)")] = "car",
     region: Annotated[
         str | None,
-        typer.Option(help="z>Z [mm], box:x0,y0,z0,x1,y1,z1 or normal:DEG (default: z>1000)"),
+        typer.Option(help="z>Z [mm], box:x0,y0,z0,x1,y1,z1 or normal:DEG; default z>1000"),
     ] = None,
     radius: Annotated[float, typer.Option(help="spray circle radius r [mm]")] = 50.0,
     coverage: Annotated[float, typer.Option(help="required overlap p (Eq. 6)")] = 0.4,
     formula: Annotated[str, typer.Option(help="Eq. 6: exact (ERRATA) or printed")] = "exact",
-    solver: Annotated[SolverName, typer.Option(help="tour solver for the program")] = (
-        SolverName.ga
+    fill: Annotated[str, typer.Option(help="triangle filling: linear or dfs (Sec. 2.2)")] = (
+        "linear"
+    ),
+    solver: Annotated[str, typer.Option(help="tour solver for the program: ga, ortools, 2opt")] = (
+        "ga"
     ),
     compare: Annotated[
         bool, typer.Option(help="also run the other two solvers on the same zones")
     ] = True,
-    seed: Annotated[int, typer.Option(help="GA seed")] = 0,
+    ga_time: Annotated[
+        float, typer.Option(help="GA time per zone, seconds per 1000 targets (at least 1 s)")
+    ] = 2.0,
+    ga_generations: Annotated[
+        int | None,
+        typer.Option(help="run exactly N GA generations per zone instead (reproducible)"),
+    ] = None,
+    ortools_time: Annotated[float, typer.Option(help="OR-Tools time per zone (s)")] = 2.0,
+    metric: Annotated[
+        str, typer.Option(help="platform-stop order distance: euclidean, manhattan, chebyshev")
+    ] = "euclidean",
+    deposition: Annotated[
+        str, typer.Option(help="thickness footprint model: gaussian or beta")
+    ] = "gaussian",
+    seed: SeedOpt = 0,
     program: Annotated[Path | None, typer.Option(help="write the robot program CSV")] = None,
-    plot: Annotated[Path | None, typer.Option(help="folder for the PNG plots")] = None,
-    json_: Annotated[bool, typer.Option("--json", help="print a JSON result")] = False,
+    plot: PlotOpt = None,
+    out: OutOpt = None,
+    workers: WorkersOpt = None,
+    executor: ExecutorOpt = ExecutorKind.local,
+    address: AddressOpt = None,
+    json_: JsonOpt = False,
 ) -> None:
-    from dataclasses import replace
-
     from rich.console import Console
     from rich.table import Table
 
-    from airis.cli.progress import progress_bar
-    from airis.core.results import dumps
-    from airis.errors import InputError
-    from airis.painting.mesh import DEFAULT_ROOF, load_mesh, parse_region
-    from airis.painting.pipeline import PaintOptions, paint, write_program
+    from airis.cli.common import (
+        check_out_dir,
+        check_output_file,
+        check_plot,
+        emit_json,
+        executor_for,
+    )
+    from airis.cli.progress import StageProgress
+    from airis.painting.mesh import DEFAULT_ROOF, parse_region
+    from airis.painting.options import Options
+    from airis.painting.pipeline import run
 
-    if program is not None and (program.is_dir() or not program.parent.is_dir()):
-        raise InputError("--program must be a file in an existing folder", path=program)
-    if plot is not None and plot.exists() and not plot.is_dir():
-        raise InputError("--plot must be a folder", path=plot)
-    if formula not in ("exact", "printed"):
-        raise InputError(f"--formula must be exact or printed, got {formula!r}")
-    spec = DEFAULT_ROOF if region is None else parse_region(region)
-    m = load_mesh(mesh)
-    opt = PaintOptions(radius=radius, coverage=coverage, formula=formula,  # type: ignore[arg-type]
-                       solver=solver.value, compare_solvers=compare)  # type: ignore[arg-type]  # fmt: skip
-    opt = replace(opt, ga=replace(opt.ga, seed=seed))
-    stages = ["region", "fill", "compress", "poses", "partition", "tours", "ik", "check",
-              "thickness"]  # fmt: skip
-    with progress_bar(Console(stderr=True), quiet=json_) as prog:
-        task = prog.add_task("paint", total=len(stages))
-        res = paint(m, spec, opt, on_stage=lambda s: prog.update(task, advance=1,
-                                                                   description=s))  # fmt: skip
-    out = res.summary()
-    out["mesh"] = mesh
-    out["region"] = str(spec)
-    out["solver"] = solver.value
-    if plot is not None:
-        from airis.painting.plot import plot_all
-
-        plot.mkdir(parents=True, exist_ok=True)
-        out["plots"] = [str(p) for p in plot_all(res, plot)]
+    opt = Options(
+        mesh=mesh,
+        region=DEFAULT_ROOF if region is None else parse_region(region),
+        radius=radius,
+        coverage=coverage,
+        formula=formula,  # type: ignore[arg-type]
+        fill=fill,  # type: ignore[arg-type]
+        solver=solver,  # type: ignore[arg-type]
+        compare_solvers=compare,
+        seed=seed,
+        ga_seconds_per_1000=ga_time,
+        ga_generations=ga_generations,
+        ortools_time_s=ortools_time,
+        metric=metric,  # type: ignore[arg-type]
+        deposition=deposition,  # type: ignore[arg-type]
+    )
+    check_output_file(program, "--program")
+    target = check_plot(plot)
+    check_out_dir(out)
+    with executor_for(executor, workers, address) as ex, StageProgress("paint", quiet=json_) as p:
+        res = run(opt, progress=p, executor=ex)
+    if target is not None:
+        res.plot_paths = res.write_plots(target.path)
     if program is not None:
-        out["program"] = str(write_program(res, program))
+        res.program_path = res.write_program(program)
+    if out is not None:
+        res.write(out)
     if json_:
-        typer.echo(dumps(out))
+        emit_json(res.to_json())
         return
-    t = Table(title=f"paint {mesh} ({spec}), solver {solver.value}")
+    t = Table(title=f"paint {mesh} ({opt.region}), solver {opt.solver}")
     t.add_column("quantity")
     t.add_column("value", justify="right")
     tours = ", ".join(f"{k} {v / 1000:.1f} m" for k, v in res.tour_length_mm.items())

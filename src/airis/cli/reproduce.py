@@ -1,98 +1,166 @@
-"""Run every system's paper experiment on the shipped defaults and write one HTML
-report (paper value, our value, peer value, plots) plus results.json."""
+"""Run every registered system's paper experiment and write one HTML report (paper value,
+ours, peer's, plots) plus results.json. Quick by default (minutes; each section says
+what it reduced); --full runs the papers' scale."""
 
 from __future__ import annotations
 
+import time
+import traceback
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
+
+from airis.cli.common import AddressOpt, ExecutorKind, ExecutorOpt, JsonOpt, WorkersOpt
+
+
+def _systems(text: str | None):
+    from airis.errors import InputError
+    from airis.systems import get, registered
+
+    if text is None:
+        return registered()
+    names = [x.strip() for x in text.split(",") if x.strip()]
+    if not names:
+        raise InputError("no system given", param="systems")
+    return [get(n) for n in names]
+
+
+def _params(runs: str | None, step: float | None, rrt_trials: int | None) -> dict[str, dict]:
+    """System-specific reproduce parameters, checked before any system starts."""
+    from airis.core.checks import require_finite, require_int
+    from airis.errors import InputError
+
+    params: dict[str, dict[str, Any]] = {"placement": {}, "planning": {}}
+    if runs is not None:
+        from airis.placement.scenarios import RUNS
+
+        chosen = tuple(r.strip().upper() for r in runs.split(",") if r.strip())
+        bad = [r for r in chosen if r not in RUNS] or ([] if chosen else [runs])
+        if bad:
+            raise InputError(f"unknown run(s) {bad}; choose from {', '.join(RUNS)}", param="runs")
+        params["placement"]["runs"] = chosen
+    if step is not None:
+        params["placement"]["step"] = require_finite("step", step, lo=0.0, lo_open=True, hi=1.0)
+    if rrt_trials is not None:
+        params["planning"]["trials"] = require_int("rrt_trials", rrt_trials, lo=1, hi=100_000)
+    return params
+
+
+def _relative_paths(doc: Any, base: Path) -> Any:
+    """Figure paths in ``doc`` made relative to ``base`` (the folder of results.json)."""
+    if isinstance(doc, dict):
+        return {k: _relative_paths(v, base) for k, v in doc.items()}
+    if isinstance(doc, list):
+        return [_relative_paths(v, base) for v in doc]
+    if isinstance(doc, str) and doc.endswith((".png", ".html", ".csv", ".json", ".dot")):
+        p = Path(doc)
+        try:
+            return str(p.resolve().relative_to(base.resolve()))
+        except (ValueError, OSError):
+            return doc
+    return doc
 
 
 def reproduce(
     out: Annotated[Path, typer.Option(help="output folder")] = Path("airis-out"),
-    runs: Annotated[
-        str, typer.Option(help="placement runs, comma separated (default all ten)")
-    ] = "A1,A2,B1,B2,C1,C2,D1,D2,E1,E2",
-    step: Annotated[float, typer.Option(help="placement grid spacing [m]")] = 0.03,
-    executor: Annotated[str, typer.Option(help="local, ray or inprocess")] = "local",
-    address: Annotated[str | None, typer.Option(help="Ray address")] = None,
-    workers: Annotated[int | None, typer.Option(help="local worker processes")] = None,
+    full: Annotated[bool, typer.Option("--full", help="the papers' scale (hours)")] = False,
     systems: Annotated[
-        str, typer.Option(help="systems to reproduce, comma separated")
-    ] = "placement,mobile_manipulation,planning,painting,bigraphs",
-    rrt_trials: Annotated[int, typer.Option(help="RRT trials per map (the paper: 100)")] = 100,
-    json_: Annotated[bool, typer.Option("--json", help="print the JSON summary")] = False,
+        str | None, typer.Option(help="systems to reproduce, comma separated (see --list)")
+    ] = None,
+    list_: Annotated[bool, typer.Option("--list", help="list the systems and exit")] = False,
+    runs: Annotated[
+        str | None, typer.Option(help="placement runs, comma separated (A1..E2)")
+    ] = None,
+    step: Annotated[float | None, typer.Option(help="placement grid spacing [m]")] = None,
+    rrt_trials: Annotated[
+        int | None, typer.Option(help="RRT trials per map (the paper: 100)")
+    ] = None,
+    executor: ExecutorOpt = ExecutorKind.local,
+    address: AddressOpt = None,
+    workers: WorkersOpt = None,
+    json_: JsonOpt = False,
 ) -> None:
     from rich.console import Console
+    from rich.table import Table
 
-    from airis.cli.placement import check_outputs
-    from airis.cli.progress import progress_bar
-    from airis.core.executor import make_executor
+    from airis.cli.common import check_out_dir, emit_json, executor_for
+    from airis.cli.progress import StageProgress
     from airis.core.report import Report
-    from airis.core.results import dumps, write_json
-    from airis.errors import InputError
-    from airis.placement.reproduce import add_to_report, run_placement_experiment
-    from airis.placement.scenarios import RUNS
+    from airis.core.results import write_json
+    from airis.core.system import Section, render_section
+    from airis.errors import AirisError
+    from airis.systems import SYSTEMS
 
-    check_outputs(out=out)
-    known = ("placement", "mobile_manipulation", "planning", "painting", "bigraphs")
-    wanted = [x.strip() for x in systems.split(",") if x.strip()]
-    unknown = [x for x in wanted if x not in known]
-    if unknown or not wanted:
-        raise InputError(
-            f"--systems: unknown {unknown or systems!r}; choose from {', '.join(known)}"
-        )
-    chosen = tuple(r.strip().upper() for r in runs.split(",") if r.strip())
-    if not chosen:
-        raise InputError(f"--runs: no run given; choose from {', '.join(RUNS)}")
-    bad = [r for r in chosen if r not in RUNS]
-    if bad:
-        raise InputError(f"--runs: unknown run(s) {bad}; choose from {', '.join(RUNS)}")
+    if list_:
+        if json_:
+            emit_json([s.__dict__ for s in SYSTEMS])
+            return
+        t = Table(title="airis systems")
+        for col in ("paper", "system", "command", "status", "title"):
+            t.add_column(col)
+        for s in SYSTEMS:
+            t.add_row(s.paper, s.name, s.command or "-", s.status, s.title)
+        Console().print(t)
+        return
+    # every option is checked before the first system starts
+    chosen = _systems(systems)
+    params = _params(runs, step, rrt_trials)
+    check_out_dir(out)
+    budget = "full" if full else "quick"
+    report = Report(f"airis: reproduction of the book's experiments ({budget})")
+    sections: list[Section] = []
     err = Console(stderr=True)
-    report = Report("airis: reproduction of the book's experiments")
-    summary: dict = {}
-    if "placement" in wanted:
-        with (
-            make_executor(executor, workers=workers, address=address) as ex,
-            progress_bar(err, quiet=json_) as prog,
-        ):
-            task = prog.add_task("placement", total=None)
-
-            def cb(run: str, done: int, total: int) -> None:
-                prog.update(task, description=f"placement {run}", completed=done, total=total)
-
-            outcomes = run_placement_experiment(chosen, step=step, executor=ex, on_progress=cb)
-        summary["placement"] = add_to_report(report, outcomes, out / "figures")
-    if "mobile_manipulation" in wanted:
-        from airis.mobile_manipulation.reproduce import add_to_report as add_mm
-
-        summary["mobile_manipulation"] = add_mm(report, out / "figures")
-    if "planning" in wanted:
-        from airis.planning.reproduce import add_to_report as add_rrt
-        from airis.planning.reproduce import run_planning_experiment
-
-        if rrt_trials < 1:
-            raise InputError(f"--rrt-trials must be >= 1, got {rrt_trials}")
-        with progress_bar(err, quiet=json_) as prog:
-            task = prog.add_task("rrt", total=rrt_trials)
-
-            def rrt_cb(name: str, done: int, total: int) -> None:
-                prog.update(task, description=f"rrt {name}", completed=done, total=total)
-
-            results = run_planning_experiment(rrt_trials, on_progress=rrt_cb)
-        summary["planning"] = add_rrt(report, results, out / "figures")
-    if "painting" in wanted:
-        from airis.painting.reproduce import add_to_report as add_paint
-
-        summary["painting"] = add_paint(report, out / "figures")
-    if "bigraphs" in wanted:
-        from airis.bigraphs.reproduce import add_to_report as add_big
-
-        summary["bigraphs"] = add_big(report, out / "figures")
+    t_all = time.perf_counter()
+    with executor_for(executor, workers, address) as ex:
+        for info in chosen:
+            t0 = time.perf_counter()
+            title = f"Paper {info.paper}: {info.title}"
+            with StageProgress(info.name, quiet=json_, log_lines=True) as prog:
+                try:
+                    mod = info.module("reproduce")
+                    sec = mod.section(
+                        budget,
+                        executor=ex,
+                        out=out / "figures",
+                        progress=prog,
+                        **params.get(info.name, {}),
+                    )
+                except AirisError as exc:
+                    sec = Section(info.name, title, budget, error=str(exc))
+                except Exception as exc:
+                    sec = Section(info.name, title, budget, error=f"{type(exc).__name__}: {exc}")
+                    err.print(traceback.format_exc(), markup=False, highlight=False)
+            sec.elapsed_s = time.perf_counter() - t0
+            sections.append(sec)
+            state = f"failed: {sec.error}" if sec.error else "ok"
+            if not json_:
+                err.print(f"airis reproduce: {info.name} {state} ({sec.elapsed_s:.0f} s)",
+                          markup=False, highlight=False)  # fmt: skip
+    report.heading("Systems")
+    rows = [
+        [info.paper, s.system, s.budget, round(s.elapsed_s, 1), "failed" if s.error else "ok"]
+        for info, s in zip(chosen, sections, strict=True)
+    ]
+    report.table(["paper", "system", "budget", "time [s]", "status"], rows)
+    for sec in sections:
+        render_section(report, sec)
+    summary: dict[str, Any] = {s.system: _relative_paths(s.summary, out) for s in sections}
+    summary["reproduce"] = {
+        "budget": budget,
+        "elapsed_s": time.perf_counter() - t_all,
+        "systems": {
+            s.system: {"elapsed_s": s.elapsed_s, "error": s.error, "reduced": s.reduced}
+            for s in sections
+        },
+    }
     write_json(out / "results.json", summary)
     path = report.write(out / "report.html")
+    failed = [s.system for s in sections if s.error]
     if json_:
-        typer.echo(dumps(summary))
+        emit_json(summary)
     else:
-        Console().print(f"report: {path}  results: {out / 'results.json'}")
+        Console().print(f"report: {path}  results: {out / 'results.json'}", markup=False)
+    if failed:
+        typer.echo(f"error: {len(failed)} system(s) failed: {', '.join(failed)}", err=True)
+        raise typer.Exit(1)

@@ -14,6 +14,10 @@ Example:
 from __future__ import annotations
 
 import logging
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -21,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from airis.core.io import data_path, read_text
 from airis.errors import RobotModelError
 
 logger = logging.getLogger(__name__)
@@ -54,10 +59,8 @@ def example_robot_data_dir() -> Path:
 
 def collision_exclusions_srdf(name: str) -> Path | None:
     """SRDF of link pairs that never collide for a known robot family (UR), else None."""
-    from importlib import resources
-
     if name.startswith("ur"):
-        return Path(str(resources.files("airis") / "data" / "robots" / "ur.srdf"))
+        return data_path("robots", "ur.srdf")
     return None
 
 
@@ -256,6 +259,36 @@ def mesh_package_dirs(urdf: str | Path) -> list[str]:
     return dirs
 
 
+def _one_line(exc: Exception) -> str:
+    """A C++ exception's message on one line, at most 160 characters."""
+    msg = " ".join(str(exc).split()) or type(exc).__name__
+    return msg if len(msg) <= 160 else msg[:157] + "..."
+
+
+@contextmanager
+def quiet_stderr() -> Iterator[None]:
+    """Send what C++ code writes to file descriptor 2 (stderr) to /dev/null meanwhile.
+
+    Pinocchio's URDF parser (urdfdom) prints its errors there before raising; the raised
+    exception carries the message that matters. Python's own ``sys.stderr`` is flushed
+    first; where fd 2 cannot be duplicated this does nothing.
+    """
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):
+        yield
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+
+
 def load_urdf(path: str | Path, *, name: str | None = None, with_collision: bool = True):
     """Load a robot from a URDF file (fixed base).
 
@@ -267,23 +300,33 @@ def load_urdf(path: str | Path, *, name: str | None = None, with_collision: bool
             robots).
 
     Raises:
-        RobotModelError: the file cannot be parsed.
+        RobotModelError: the file is missing or cannot be parsed (the parser's C++
+            messages on stderr are silenced; the error carries them).
+        InputError: the file cannot be read, is empty or binary.
     """
     path = Path(path)
     if not path.is_file():
         raise RobotModelError(f"URDF not found: {path}")
+    read_text(path)  # unreadable, empty or binary: an InputError naming the file
     try:
-        model = pin.buildModelFromUrdf(str(path))
+        with quiet_stderr():  # urdfdom prints its parse errors on fd 2
+            model = pin.buildModelFromUrdf(str(path))
     except Exception as exc:  # pinocchio raises plain RuntimeError/ValueError
-        raise RobotModelError(f"{path}: cannot parse URDF: {exc}") from exc
+        raise RobotModelError(f"{path}: cannot parse URDF: {_one_line(exc)}") from exc
     geom = pin.GeometryModel()
     if with_collision:
         try:
-            geom = pin.buildGeomFromUrdf(
-                model, str(path), pin.GeometryType.COLLISION, package_dirs=mesh_package_dirs(path)
-            )
+            with quiet_stderr():
+                geom = pin.buildGeomFromUrdf(
+                    model,
+                    str(path),
+                    pin.GeometryType.COLLISION,
+                    package_dirs=mesh_package_dirs(path),
+                )
         except Exception as exc:
-            raise RobotModelError(f"{path}: cannot load collision geometry: {exc}") from exc
+            raise RobotModelError(
+                f"{path}: cannot load collision geometry: {_one_line(exc)}"
+            ) from exc
     return RobotModel(model=model, collision_model=geom, name=name or path.stem, urdf_path=path)
 
 

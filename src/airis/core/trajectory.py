@@ -19,6 +19,7 @@ import numpy as np
 
 from airis.core.differentiation import derivative
 from airis.core.geometry import pose_matrices
+from airis.core.io import read_text
 from airis.errors import InputError
 
 __all__ = ["QUAT_NORM_TOL", "TUM_COLUMNS", "PoseTrajectory", "read_tum", "write_tum"]
@@ -124,19 +125,6 @@ class PoseTrajectory:
         return np.linalg.norm(derivative(self.t, self.positions), axis=1)
 
 
-def _read_text(path: Path) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("file not found", path) from None
-    except IsADirectoryError:
-        raise InputError("is a directory, expected a file", path) from None
-    except UnicodeDecodeError:
-        raise InputError("not a UTF-8 text file", path) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror or exc}", path) from None
-
-
 def read_tum(path: str | Path, name: str | None = None) -> PoseTrajectory:
     """Read a TUM trajectory file.
 
@@ -151,7 +139,7 @@ def read_tum(path: str | Path, name: str | None = None) -> PoseTrajectory:
         InputError: the file is missing or malformed (naming the file and 1-based line).
     """
     path = Path(path)
-    text = _read_text(path)
+    text = read_text(path, allow_empty=True)
     rows: list[list[float]] = []
     prev_t = -math.inf
     for lineno, raw in enumerate(text.split("\n"), start=1):

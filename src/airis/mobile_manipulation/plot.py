@@ -89,8 +89,8 @@ def write_replay_html(sc, res, path: str | Path, title: str = "") -> Path:
     paper's pairs), the desired path (dashed grey) and the end-effector path (blue)."""
     import pinocchio as pin
 
-    from airis.core.replay import box_corners, write_replay
-    from airis.core.self_collision import ITRI_PLATFORM_BOX
+    from airis.mobile_manipulation.replay import box_corners, write_replay
+    from airis.mobile_manipulation.self_collision import ITRI_PLATFORM_BOX
 
     robot = sc.robot
     m = robot.model.model

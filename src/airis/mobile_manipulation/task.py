@@ -51,7 +51,10 @@ def task_velocity(
     """
     e_p = np.asarray(p_d, dtype=float) - np.asarray(p_c, dtype=float)
     e_o = orientation_error(q_d, q_c)
-    return np.r_[np.asarray(v_d, dtype=float) + k_p * e_p, np.asarray(w_d, dtype=float) + k_o * e_o]
+    out = np.empty(6)
+    out[:3] = np.asarray(v_d, dtype=float) + k_p * e_p
+    out[3:] = np.asarray(w_d, dtype=float) + k_o * e_o
+    return out
 
 
 class TaskTrajectory(NamedTuple):

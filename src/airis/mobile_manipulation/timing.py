@@ -23,8 +23,17 @@ def beta(t: float | np.ndarray, t_f: float, t_b: float) -> np.ndarray:
     """
     if not (0 < t_b <= t_f / 2):
         raise ValueError(f"need 0 < t_b <= t_f/2, got t_b={t_b}, t_f={t_f}")
-    t = np.asarray(t, dtype=float)
     a3, a4, a5 = 10 / t_b**3, -15 / t_b**4, 6 / t_b**5
+    if np.ndim(t) == 0:  # one control step: scalar arithmetic, no array overhead
+        x = float(t)
+        if x < t_b:
+            x = max(x, 0.0)
+            return np.float64(a3 * x**3 + a4 * x**4 + a5 * x**5)
+        if x > t_f - t_b:
+            x = min(x - t_f + t_b, t_b)
+            return np.float64(1.0 - (a3 * x**3 + a4 * x**4 + a5 * x**5))
+        return np.float64(1.0)
+    t = np.asarray(t, dtype=float)
 
     def rise(x: np.ndarray) -> np.ndarray:
         return a3 * x**3 + a4 * x**4 + a5 * x**5

@@ -6,7 +6,8 @@
 * Weights (Eq. 17): w_i = 1/(1 + |∂H/∂q_i|) while |∂H/∂q_i| grows (the joint moves towards
   the constraint), else 1. The "change rate" is the difference to the previous control step.
 * Self-collision (Eqs. 19-22): H = ρ e^{−c₁d} d^{−c₂}, ∂H/∂d = −ρ e^{−c₁d} d^{−c₂}(c₂/d + c₁),
-  ∂H/∂q = ∂H/∂d · ∂d/∂q; one weight matrix per collision pair, multiplied (Eq. 23).
+  ∂H/∂q = ∂H/∂d · ∂d/∂q (∂d/∂q of the paper's point/plane pairs: :func:`plane_distance`,
+  Eq. 22); one weight vector per constraint, multiplied (:func:`combine`, Eq. 23).
 * T_q = diag(1/u_max) (velocity normalization).
 
 Only the arm inputs are weighted; the platform inputs keep weight 1 (W_g = blockdiag(I, W_a)).
@@ -68,10 +69,26 @@ def collision_gradient(
     return collision_criterion_derivative(d, rho, c1, c2) * np.asarray(dd_dq, dtype=float)
 
 
-def distance_gradient_fixed_point(p1: np.ndarray, p2: np.ndarray, J1: np.ndarray) -> np.ndarray:
-    """Eq. 22: ∂d/∂q = J₁ᵀ(p₁ − p₂)/d for a moving point p₁ and a fixed point p₂."""
-    diff = np.asarray(p1, dtype=float) - np.asarray(p2, dtype=float)
-    return np.asarray(J1, dtype=float).T @ diff / np.linalg.norm(diff)
+def plane_distance(
+    p: np.ndarray, J: np.ndarray, axis: int, plane: float
+) -> tuple[float, np.ndarray]:
+    """Eq. 22 for the paper's clearance pairs (Sec. 5.2): the signed distance of a link
+    point to the plane ``x_axis = plane`` and its gradient.
+
+    Eq. 22's fixed point p₂ is p₁'s foot on the plane, so ∂d/∂q = J₁ᵀ(p₁ − p₂)/d is row
+    ``axis`` of J₁ while d > 0; the signed form keeps that direction when the point has
+    crossed the plane (d ≤ 0), where the unsigned distance would push it further in.
+
+    Args:
+        p: the point p₁ (3,) [m] in the frame of the plane.
+        J: its translational Jacobian (3, n) in the same frame.
+        axis: the plane's normal axis (0, 1 or 2).
+        plane: the plane's offset along that axis [m].
+
+    Returns:
+        ``(d, ∂d/∂q)``: d > 0 on the free side.
+    """
+    return float(p[axis] - plane), np.asarray(J[axis], dtype=float)
 
 
 def combine(*weights: np.ndarray) -> np.ndarray:

@@ -12,15 +12,19 @@ Modules:
     * :mod:`airis.painting.coverage`: spray spacing (Eq. 6) and compression (Eq. 7);
     * :mod:`airis.painting.deposition`: film thickness of a spray program (beyond the
       paper);
-    * :mod:`airis.painting.kinematics`: Eq. 8 with Table 1's DH as printed, analytic IK
-      (the standard UR closed form, ERRATA 04) and the SQP of Eqs. 20-22;
+    * :mod:`airis.painting.nine_axis`: the nine-axis robot, Eq. 8 with Table 1's DH as
+      printed; :mod:`airis.painting.ik`: the analytic IK (the standard UR closed form,
+      ERRATA 04) and the choice of the closest solution; :mod:`airis.painting.sqp`: the
+      SQP of Eqs. 20-22 for the non-recommended region;
     * :mod:`airis.painting.workspace`: the largest inscribed cylinder (Eq. 13);
     * :mod:`airis.painting.platform`: envelope rectangle, circle cover (Eq. 30), partition
       search and platform-stop order (exact enumeration);
-    * :mod:`airis.painting.tsp`: the paper's GA (OX, roulette, elitism, Eq. 31), OR-Tools,
-      nearest neighbour + 2-opt;
-    * :mod:`airis.painting.pipeline`: the stages end to end and the program CSV;
-      :mod:`airis.painting.plot` and :mod:`airis.painting.reproduce`.
+    * :mod:`airis.painting.tours`: the spray-order solvers behind one protocol: the paper's
+      GA (OX, roulette, elitism, Eq. 31), OR-Tools, nearest neighbour + 2-opt;
+    * the system contract: :mod:`airis.painting.options` (:class:`Options`),
+      :mod:`airis.painting.pipeline` (:func:`run`, the stages end to end),
+      :mod:`airis.painting.result` (:class:`Result`: JSON, program CSV, run folder),
+      :mod:`airis.painting.plot` and :mod:`airis.painting.reproduce` (``airis reproduce``).
 
 ERRATA 04 choices: the subdivision stop test is the minimum altitude (Eqs. 1 and 3
 differ by a factor of 4); Eq. 5's "rᵀ×r" is r rᵀ with r normalized, a = ±n0 handled;
@@ -46,14 +50,10 @@ from airis.painting.mesh import (
     parse_region,
     select_faces,
 )
-from airis.painting.pipeline import (
-    PROGRAM_COLUMNS,
-    PaintOptions,
-    PaintResult,
-    paint,
-    write_program,
-)
+from airis.painting.options import Options
+from airis.painting.pipeline import run, run_on_mesh
 from airis.painting.poses import rotation_between, spray_frames
+from airis.painting.result import PROGRAM_COLUMNS, Result
 from airis.painting.surface import (
     SurfacePoints,
     fill_triangles,
@@ -67,9 +67,9 @@ __all__ = [
     "DEFAULT_ROOF",
     "PROGRAM_COLUMNS",
     "Compressed",
-    "PaintOptions",
-    "PaintResult",
+    "Options",
     "RegionSpec",
+    "Result",
     "SurfacePoints",
     "Thickness",
     "car_stl_path",
@@ -83,9 +83,10 @@ __all__ = [
     "min_altitude",
     "orient_outward",
     "overlap_ratio",
-    "paint",
     "parse_region",
     "rotation_between",
+    "run",
+    "run_on_mesh",
     "select_faces",
     "spacing",
     "spray_frames",
@@ -93,5 +94,4 @@ __all__ = [
     "thickness_map",
     "vertex_normals_pca",
     "write_car_stl",
-    "write_program",
 ]

@@ -11,17 +11,18 @@ satisfies the criterion. Units: mm and rad.
 
 from __future__ import annotations
 
+import io
 import logging
 import math
 import re
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
 import trimesh
 
+from airis.core.io import data_path, parse_errors, read_bytes
 from airis.errors import InputError
 
 log = logging.getLogger(__name__)
@@ -32,7 +33,34 @@ MIN_FACE_AREA = 1e-9
 
 def car_stl_path() -> Path:
     """The shipped synthetic car body (see :mod:`airis.painting.car`)."""
-    return Path(str(resources.files("airis") / "data" / "painting" / "car.stl"))
+    return data_path("painting", "car.stl")
+
+
+def check_stl(data: bytes, path: Path) -> None:
+    """Refuse what is not a whole STL file, before a parser sees it.
+
+    Binary STL: 80 header bytes, a facet count and 50 bytes per facet, so its size is
+    exactly ``84 + 50·count``. ASCII STL: UTF-8 text from ``solid`` to ``endsolid``.
+
+    Raises:
+        InputError: neither form, or an ASCII file cut before its ``endsolid`` line.
+    """
+    if len(data) >= 84 and len(data) == 84 + 50 * int.from_bytes(data[80:84], "little"):
+        return
+    head = data.lstrip()[:5].lower()
+    if head != b"solid" or b"\x00" in data:
+        raise InputError(
+            "not an STL file: a binary STL needs 84 + 50 bytes per facet, an ASCII STL "
+            "starts with 'solid'",
+            path=path,
+        )
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not an ASCII STL file (bad byte at {exc.start})", path=path) from None
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    if not lines[-1].strip().lower().startswith("endsolid"):
+        raise InputError("truncated ASCII STL file: it does not end with 'endsolid'", path=path)
 
 
 def load_mesh(source: str | Path) -> trimesh.Trimesh:
@@ -47,25 +75,27 @@ def load_mesh(source: str | Path) -> trimesh.Trimesh:
         its normals turned outward.
 
     Raises:
-        InputError: the file is missing, unreadable, not an STL file, empty, or holds
-            only degenerate facets.
+        InputError: the file is missing, unreadable, not an STL file (or a truncated
+            one), empty, has non-finite vertex coordinates, or holds only degenerate
+            facets; the message names the file.
     """
     path = car_stl_path() if str(source) == "car" else Path(source)
-    if not path.is_file():
+    if not path.exists():
         raise InputError("no such file (expected an STL file or 'car')", path=path)
-    try:
-        with path.open("rb") as fh:
-            loaded = trimesh.load(fh, file_type="stl", process=True)
-    except Exception as exc:  # trimesh raises many types on malformed input
-        raise InputError(f"not a readable STL file (ASCII or binary): {exc}", path=path) from exc
-    if isinstance(loaded, trimesh.Scene):
-        geoms = list(loaded.geometry.values())
-        loaded = trimesh.util.concatenate(geoms) if geoms else trimesh.Trimesh()
-    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
-        raise InputError("no facets found (an empty file, or not an STL file)", path=path)
-    mesh = loaded
-    if not np.all(np.isfinite(mesh.vertices)):
-        raise InputError("the STL file has non-finite vertex coordinates", path=path)
+    data = read_bytes(path)
+    check_stl(data, path)
+    with parse_errors(path, "STL file"), np.errstate(all="ignore"):
+        raw = trimesh.load(io.BytesIO(data), file_type="stl", process=False)
+    raw = _one_mesh(raw)
+    if len(raw.faces) == 0:
+        raise InputError("no facets found in the STL file", path=path)
+    if not np.all(np.isfinite(raw.vertices)):
+        bad = int((~np.isfinite(raw.vertices)).any(axis=1).sum())
+        raise InputError(f"the STL file has {bad} non-finite (NaN/inf) vertices", path=path)
+    with parse_errors(path, "STL file"):
+        mesh = _one_mesh(trimesh.load(io.BytesIO(data), file_type="stl", process=True))
+    if len(mesh.faces) == 0:
+        raise InputError("the STL file holds only degenerate (zero-area) facets", path=path)
     keep = mesh.area_faces > MIN_FACE_AREA
     if not np.any(keep):
         raise InputError("the STL file holds only degenerate (zero-area) facets", path=path)
@@ -77,6 +107,14 @@ def load_mesh(source: str | Path) -> trimesh.Trimesh:
         log.info("%s: closed mesh with inward normals, inverting", path)
         mesh.invert()
     return mesh
+
+
+def _one_mesh(loaded) -> trimesh.Trimesh:
+    """One mesh from what trimesh returns (a scene's geometries concatenated)."""
+    if isinstance(loaded, trimesh.Scene):
+        geoms = list(loaded.geometry.values())
+        loaded = trimesh.util.concatenate(geoms) if geoms else trimesh.Trimesh()
+    return loaded if isinstance(loaded, trimesh.Trimesh) else trimesh.Trimesh()
 
 
 RegionKind = Literal["z_above", "box", "normal"]
@@ -105,20 +143,22 @@ class RegionSpec:
 
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
-            raise InputError(f"unknown region kind {self.kind!r}; choose one of {_KINDS}")
+            raise InputError(
+                f"unknown region kind {self.kind!r}; choose one of {_KINDS}", param="region"
+            )
         if self.kind == "z_above":
             if self.z_min is None or not math.isfinite(self.z_min):
-                raise InputError("region z_above needs a finite z_min [mm]")
+                raise InputError("z>Z needs a finite Z [mm]", param="region")
         elif self.kind == "box":
             if self.lower is None or self.upper is None:
-                raise InputError("region box needs lower and upper corners [mm]")
+                raise InputError("box needs lower and upper corners [mm]", param="region")
             lo, hi = np.asarray(self.lower, float), np.asarray(self.upper, float)
             if lo.shape != (3,) or hi.shape != (3,) or not np.all(np.isfinite([lo, hi])):
-                raise InputError("region box corners must be 3 finite numbers each")
+                raise InputError("box corners must be 3 finite numbers each", param="region")
             if np.any(lo > hi):
-                raise InputError("region box needs x0 <= x1, y0 <= y1 and z0 <= z1")
+                raise InputError("box needs x0 <= x1, y0 <= y1 and z0 <= z1", param="region")
         elif self.max_angle is None or not 0.0 <= self.max_angle <= math.pi:
-            raise InputError("region normal needs an angle between 0 and 180 degrees")
+            raise InputError("normal:DEG needs an angle between 0 and 180 degrees", param="region")
 
     def __str__(self) -> str:
         """The region in the text form :func:`parse_region` reads."""
@@ -158,7 +198,7 @@ def parse_region(text: str) -> RegionSpec:
         return RegionSpec("box", lower=(v[0], v[1], v[2]), upper=(v[3], v[4], v[5]))
     if m := re.fullmatch(rf"normal:({_NUM})", t):
         return RegionSpec("normal", max_angle=math.radians(float(m.group(1))))
-    raise InputError(f"bad region {text!r}; {_REGION_HELP}")
+    raise InputError(f"bad region {text!r}; {_REGION_HELP}", param="region")
 
 
 def select_faces(mesh: trimesh.Trimesh, spec: RegionSpec) -> np.ndarray:

@@ -1,6 +1,8 @@
 """The whole paper-04 pipeline, from a mesh to a robot program (Wang et al., Secs. 2-6).
 
-Stages (each timed in :attr:`PaintResult.stage_s`):
+:func:`run` is the one way to run it (CLI, reproduce, benchmark and tests);
+:func:`run_on_mesh` is the same on a mesh already in memory. Stages (each timed in
+:attr:`Result.stage_s <airis.painting.result.Result>`):
 
 1. region: faces of the mesh to paint (:func:`~airis.painting.mesh.select_faces`);
 2. fill: surface points and outward normals (Sec. 2.2-2.3; ``fill`` is ``"linear"`` by
@@ -15,11 +17,11 @@ Stages (each timed in :attr:`PaintResult.stage_s`):
    enumeration under ``metric`` (ERRATA 04: the paper's "Halton distance" is undefined);
 6. tours: the spray sequence in each zone by ``solver`` (the paper's GA by default; OR-Tools
    and nearest-neighbour + 2-opt are run on the same zones for comparison when
-   ``compare_solvers``);
+   ``compare_solvers``); the zones' tours are independent and go through the executor;
 7. ik: the analytic IK per zone at its stop, each solution closest to the previous joint
    vector; targets it cannot reach go to the SQP over the 6 joints and 3 platform axes
    (Eqs. 20-22, 5 mm and 5°), which may move the platform;
-8. check: every program row put through Eq. 8 again (:func:`~airis.painting.kinematics.fk`)
+8. check: every program row put through Eq. 8 again (:func:`~airis.painting.nine_axis.fk`)
    against its target frame; the coverage of the region's sample points by the spray circles;
 9. thickness: the film-thickness map of the program (beyond the paper,
    :mod:`airis.painting.deposition`).
@@ -32,173 +34,74 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, field, replace
-from pathlib import Path
-from typing import Literal
+from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
+import trimesh
 from scipy.spatial import cKDTree
 
-from airis.errors import InfeasibleError, InputError
-from airis.painting import kinematics as kin
-from airis.painting.coverage import compress, default_h_min, spacing
+from airis.core.executor import Executor, InProcessExecutor
+from airis.core.system import Progress, no_progress
+from airis.errors import InfeasibleError
+from airis.painting.coverage import compress, default_h_min
 from airis.painting.deposition import thickness_map
-from airis.painting.mesh import DEFAULT_ROOF, RegionSpec, select_faces
+from airis.painting.ik import ik_sequence
+from airis.painting.mesh import load_mesh, select_faces
+from airis.painting.nine_axis import fk, flange_positions, pose_error
+from airis.painting.options import Options
 from airis.painting.platform import envelope_rectangle, partition, stop_order
 from airis.painting.poses import spray_frames
+from airis.painting.result import Result
+from airis.painting.sqp import sqp
 from airis.painting.surface import fill_triangles
-from airis.painting.tsp import GAOptions, ga_tsp, nn_2opt_tsp, ortools_tsp
-from airis.painting.workspace import in_recommended, platform_height_range, workspace_cylinder
+from airis.painting.tours import SOLVERS, TourSolver, make_solver
+from airis.painting.workspace import (
+    Cylinder,
+    in_recommended,
+    platform_height_range,
+    workspace_cylinder,
+)
 
 log = logging.getLogger(__name__)
 
-Solver = Literal["ga", "ortools", "2opt"]
-#: Program CSV columns (issue 5), one row per spray pose in execution order [mm, rad].
-PROGRAM_COLUMNS = ("zone", "platform_x", "platform_y", "platform_z", "q1", "q2", "q3", "q4",
-                   "q5", "q6", "target_x", "target_y", "target_z", "normal_x", "normal_y",
-                   "normal_z")  # fmt: skip
+#: the stages, in order (the keys of ``Result.stage_s``)
+STAGES = ("region", "fill", "compress", "poses", "partition", "tours", "ik", "check",
+          "thickness")  # fmt: skip
 #: Joint vector before the first target [rad] (elbow up, wrist down for a hanging arm).
 Q_HOME = np.array([0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0])
 
 
-@dataclass(frozen=True)
-class PaintOptions:
-    """Options of the pipeline (paper values where it gives them).
+def run(
+    options: Options | None = None,
+    progress: Progress | None = None,
+    executor: Executor | None = None,
+) -> Result:
+    """Plan the painting of ``options.region`` of ``options.mesh`` (see module doc).
 
-    Attributes:
-        radius: spray circle radius r [mm] (Sec. 6: 50).
-        coverage: required overlap p (Sec. 6: 0.4).
-        formula: Eq. 6 as ``"exact"`` (ERRATA 04, default) or ``"printed"``.
-        fill: ``"linear"`` (default, see module doc) or ``"dfs"``.
-        h_min: minimum altitude of the subdivision [mm] (None: ``default_h_min(d)``).
-        solver: the tour that drives the program: ``"ga"``, ``"ortools"`` or ``"2opt"``.
-        compare_solvers: also run the other two solvers on the same zones.
-        ga: options of the GA (its ``time_limit_s`` is replaced per zone, see below).
-        ga_seconds_per_1000: the GA's time budget per zone, per 1000 targets [s] (at least
-            1 s; 2 s puts the car roof's zones within 1.6 % of LKH-3).
-        ortools_time_s: OR-Tools time limit per zone [s].
-        metric: distance of the platform-stop order.
-        partition_step: grid step of the partition search [mm].
-        reach: UR5 reach for the workspace cylinder [mm] (Eq. 13: 850).
-        platform_margin: SQP platform bounds around a zone's stop [mm] per axis.
-        deposition: footprint model of the thickness map.
-    """
-
-    radius: float = 50.0
-    coverage: float = 0.4
-    formula: Literal["exact", "printed"] = "exact"
-    fill: Literal["linear", "dfs"] = "linear"
-    h_min: float | None = None
-    solver: Solver = "ga"
-    compare_solvers: bool = True
-    ga: GAOptions = field(default_factory=GAOptions)
-    ga_seconds_per_1000: float = 2.0
-    ortools_time_s: float = 2.0
-    metric: Literal["euclidean", "manhattan", "chebyshev"] = "euclidean"
-    partition_step: float = 40.0
-    reach: float = 850.0
-    platform_margin: float = 400.0
-    deposition: Literal["gaussian", "beta"] = "gaussian"
-
-    def __post_init__(self) -> None:
-        if not (self.radius > 0 and np.isfinite(self.radius)):
-            raise InputError(f"--radius must be positive [mm], got {self.radius}")
-        if not (0 <= self.coverage < 1):
-            raise InputError(f"--coverage must be in [0, 1), got {self.coverage}")
-        if self.solver not in ("ga", "ortools", "2opt"):
-            raise InputError(f"--solver must be ga, ortools or 2opt, got {self.solver!r}")
-
-
-@dataclass
-class PaintResult:
-    """Outcome of :func:`paint` (arrays in program order; mm and rad).
-
-    Attributes:
-        program: (M, 16) rows of :data:`PROGRAM_COLUMNS`.
-        surface_points: number of filled surface points; compressed_points: targets M.
-        spacing: d from Eq. 6 [mm].
-        stops: platform stops (K, 3) [mm] in their original numbering; platform_order: the
-            visiting order (indices into stops).
-        tour_length_mm: total spray-path length per solver [mm].
-        max_position_error_mm, max_axis_error_deg: Eq. 8 check of the program.
-        sqp_targets: rows solved by the SQP (platform moved off its stop).
-        coverage_gap_mm: largest distance of a region sample to its nearest target.
-        thickness: mean, min, max, cv of the film-thickness map.
-        stage_s: time per stage [s]; runtime_s: total [s].
-    """
-
-    program: np.ndarray
-    surface_points: int
-    compressed_points: int
-    spacing: float
-    stops: np.ndarray
-    platform_order: list[int]
-    tour_length_mm: dict[str, float]
-    max_position_error_mm: float
-    max_axis_error_deg: float
-    sqp_targets: int
-    coverage_gap_mm: float
-    thickness: dict[str, float]
-    stage_s: dict[str, float]
-    runtime_s: float
-    samples: np.ndarray = field(repr=False, default_factory=lambda: np.empty((0, 3)))
-    thickness_values: np.ndarray = field(repr=False, default_factory=lambda: np.empty(0))
-    zone_tours: dict[int, np.ndarray] = field(repr=False, default_factory=dict)
-    region_faces: int = 0
-    partition: object = field(repr=False, default=None)
-
-    def summary(self) -> dict:
-        """The JSON result (keys named by issue 5, plus more)."""
-        return {
-            "surface_points": self.surface_points,
-            "compressed_points": self.compressed_points,
-            "spacing_mm": self.spacing,
-            "region_faces": self.region_faces,
-            "zones": self.stops.tolist(),
-            "platform_order": [int(i) for i in self.platform_order],
-            "max_position_error_mm": self.max_position_error_mm,
-            "max_axis_error_deg": self.max_axis_error_deg,
-            "sqp_targets": self.sqp_targets,
-            "tour_length_mm": self.tour_length_mm,
-            "coverage_gap_mm": self.coverage_gap_mm,
-            "thickness": self.thickness,
-            "stage_s": self.stage_s,
-            "runtime_s": self.runtime_s,
-        }
-
-
-def _tour(solver: str, pts: np.ndarray, opt: PaintOptions, seed: int) -> np.ndarray:
-    if len(pts) < 3:
-        return np.arange(len(pts))
-    if solver == "ga":
-        budget = max(1.0, opt.ga_seconds_per_1000 * len(pts) / 1000)
-        ga = replace(opt.ga, time_limit_s=budget)
-        return ga_tsp(pts, ga, np.random.default_rng(seed)).order
-    if solver == "ortools":
-        return ortools_tsp(pts, opt.ortools_time_s).order
-    return nn_2opt_tsp(pts).order
-
-
-def _path_length(pts: np.ndarray) -> float:
-    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()) if len(pts) > 1 else 0.0
-
-
-def paint(
-    mesh,
-    region: RegionSpec = DEFAULT_ROOF,
-    options: PaintOptions | None = None,
-    *,
-    on_stage: Callable[[str], None] | None = None,
-) -> PaintResult:
-    """Run the pipeline on ``mesh`` (see module doc).
+    Args:
+        options: the run's options (default :class:`Options` (): the car roof).
+        progress: ``progress(stage, done, total)``.
+        executor: where the zones' tours run (default: in this process).
 
     Raises:
-        InputError: the region selects no faces.
+        InputError: an unreadable mesh, or a region that selects no faces.
         InfeasibleError: no platform stop reaches part of the region, or a target cannot be
             reached within 5 mm / 5° (reason ``"reach"``).
     """
-    opt = options or PaintOptions()
+    opt = Options() if options is None else options
+    return run_on_mesh(load_mesh(opt.mesh), opt, progress, executor)
+
+
+def run_on_mesh(
+    mesh: trimesh.Trimesh,
+    options: Options | None = None,
+    progress: Progress | None = None,
+    executor: Executor | None = None,
+) -> Result:
+    """:func:`run` on a mesh in memory (``options.mesh`` is only recorded)."""
+    opt = Options() if options is None else options
+    report = progress or no_progress
     stage_s: dict[str, float] = {}
     t_all = time.perf_counter()
     tic = t_all
@@ -208,20 +111,27 @@ def paint(
         now = time.perf_counter()
         stage_s[name] = now - tic
         tic = now
-        if on_stage is not None:
-            on_stage(name)
+        k = STAGES.index(name) + 1
+        if k < len(STAGES):
+            report(STAGES[k], k, len(STAGES))
 
-    faces = select_faces(mesh, region)
+    report(STAGES[0], 0, len(STAGES))
+    # 1. the region to paint (Sec. 6.1)
+    faces = select_faces(mesh, opt.region)
     lap("region")
-    d = spacing(opt.radius, opt.coverage, opt.formula)
+    # 2. triangle filling and normals (Sec. 2.2-2.3, Eqs. 1-4)
+    d = opt.spacing_mm()
     h_min = default_h_min(d) if opt.h_min is None else float(opt.h_min)
     sp = fill_triangles(mesh, faces, h_min, opt.fill)
     lap("fill")
+    # 3. compression onto the Eq. 7 lattice at the Eq. 6 spacing
     comp = compress(sp.points, sp.normals, d)
     lap("compress")
+    # 4. spray poses (Eq. 5) and their flange points (Eq. 27)
     frames = spray_frames(comp.points, comp.normals)
-    flange = kin.flange_positions(frames)
+    flange = flange_positions(frames)
     lap("poses")
+    # 5. workspace cylinder (Eq. 13), partition (Eqs. 28-30) and platform-stop order
     cyl = workspace_cylinder(opt.reach)
     t_z = platform_height(flange, cyl)
     _check_heights(flange, cyl, t_z, opt.platform_margin)
@@ -237,58 +147,31 @@ def paint(
         step=opt.partition_step,
         rectangle=envelope_rectangle(comp.points[:, :2]),  # the region's envelope (Fig. 15)
     )
-    order = stop_order(part.stops[:, :2], metric=opt.metric).order
+    order = [int(z) for z in stop_order(part.stops[:, :2], metric=opt.metric).order]
     lap("partition")
-    tours: dict[str, float] = {}
-    solvers = ["ga", "ortools", "2opt"] if opt.compare_solvers else [opt.solver]
-    zone_tours: dict[int, np.ndarray] = {}
-    for s in solvers:
-        total = 0.0
-        for z in order:
-            idx = np.flatnonzero(part.zone_of_point == z)
-            tour = idx[_tour(s, comp.points[idx], opt, opt.ga.seed + int(z))]
-            total += _path_length(comp.points[tour])
-            if s == opt.solver:
-                zone_tours[int(z)] = tour
-        tours[s] = total
+    # 6. the spray order in each zone (Sec. 5.2: the GA; the others for comparison)
+    zones = {z: np.flatnonzero(part.zone_of_point == z) for z in order}
+    tours, zone_tours = _zone_tours(opt, comp.points, zones, executor, report)
     lap("tours")
-    rows, q_prev, n_sqp = [], Q_HOME.copy(), 0
-    for z in order:
-        tour = zone_tours[int(z)]
-        stop = part.stops[z]
-        seq = kin.ik_sequence(frames[tour], stop, q_prev)
-        bounds = np.column_stack([stop - opt.platform_margin, stop + opt.platform_margin])
-        for i, k in enumerate(tour):
-            plat, q = stop, seq.q[i]
-            if not seq.reachable[i]:
-                res = kin.sqp(frames[k], stop, q_prev, bounds)
-                if not res.success:
-                    p = comp.points[k]
-                    raise InfeasibleError(
-                        f"target {k} at ({p[0]:.0f}, {p[1]:.0f}, {p[2]:.0f}) mm cannot be "
-                        f"reached within 5 mm / 5 deg from zone {z} (IK and SQP failed)",
-                        reason="reach",
-                    )
-                plat, q = res.platform, res.q
-                n_sqp += 1
-            q_prev = q
-            rows.append(np.r_[z, plat, q, comp.points[k], comp.normals[k]])
-    program = np.array(rows)
+    # 7. joints per target: analytic IK (Sec. 4.1), else the SQP (Sec. 4.2, Eqs. 20-22)
+    program, n_sqp = _program(opt, order, part.stops, zone_tours, frames, comp)
     lap("ik")
-    T = kin.fk(program[:, 1:4], program[:, 4:10])
-    err = kin.pose_error(T, frames[program_index(program, comp.points)])
+    # 8. every row through Eq. 8 again; coverage of the region's samples
+    T = fk(program[:, 1:4], program[:, 4:10])
+    err = pose_error(T, frames[program_index(program, comp.points)])
     gap = float(cKDTree(program[:, 10:13]).query(sp.points)[0].max())
     lap("check")
+    # 9. film thickness of the program (beyond the paper)
     th = thickness_map(program[:, 10:13], program[:, 13:16], sp.points, sp.normals, opt.radius,
                        model=opt.deposition)  # fmt: skip
     lap("thickness")
-    return PaintResult(
+    return Result(
         program=program,
         surface_points=len(sp.points),
         compressed_points=len(comp.points),
         spacing=float(d),
         stops=part.stops,
-        platform_order=[int(i) for i in order],
+        platform_order=order,
         tour_length_mm=tours,
         max_position_error_mm=float(np.max(err.position_mm)),
         max_axis_error_deg=float(np.max(err.axis_deg)),
@@ -297,15 +180,106 @@ def paint(
         thickness={"mean": th.mean, "min": th.min, "max": th.max, "cv": th.cv},
         stage_s=stage_s,
         runtime_s=time.perf_counter() - t_all,
+        options=opt,
         samples=sp.points,
         thickness_values=th.values,
         zone_tours=zone_tours,
         region_faces=len(faces),
         partition=part,
+        cylinder_radius=cyl.radius,
     )
 
 
-def platform_height(flange: np.ndarray, cylinder) -> float:
+def _zone_tours(
+    opt: Options,
+    points: np.ndarray,
+    zones: dict[int, np.ndarray],
+    executor: Executor | None,
+    report: Progress,
+) -> tuple[dict[str, float], dict[int, np.ndarray]]:
+    """Every solver's tour of every zone (one executor task each): the total path length
+    per solver [mm] and the driving solver's tour per zone (indices into ``points``)."""
+    names = list(SOLVERS) if opt.compare_solvers else [opt.solver]
+    ga = replace(opt.ga, generations=opt.ga_generations or opt.ga.generations)
+    tasks = []
+    for name in names:
+        solver = make_solver(name, ga)
+        for z, idx in zones.items():
+            budget = opt.ga_budget_s(len(idx)) if name == "ga" else opt.ortools_time_s
+            tasks.append(ZoneTask(solver, points[idx], budget, opt.seed + z))
+    ex = InProcessExecutor() if executor is None else executor
+    orders = ex.map(solve_zone, tasks, chunksize=1,
+                    on_progress=lambda done, total: report("tours", done, total))  # fmt: skip
+    lengths: dict[str, float] = {}
+    zone_tours: dict[int, np.ndarray] = {}
+    it = iter(orders)
+    for name in names:
+        total = 0.0
+        for z, idx in zones.items():
+            tour = idx[next(it)]
+            total += _path_length(points[tour])
+            if name == opt.solver:
+                zone_tours[z] = tour
+        lengths[name] = total
+    return lengths, zone_tours
+
+
+class ZoneTask(NamedTuple):
+    """One zone for one solver (an executor item: picklable).
+
+    Attributes:
+        solver: the solver family with its options.
+        points: (N, 3) the zone's targets [mm].
+        budget: time budget [s] (None: the solver's own stop).
+        seed: the solver's seed.
+    """
+
+    solver: TourSolver
+    points: np.ndarray
+    budget: float | None
+    seed: int
+
+
+def solve_zone(task: ZoneTask) -> np.ndarray:
+    """The visiting order of one zone's points (a zone of fewer than 3 keeps its order)."""
+    if len(task.points) < 3:
+        return np.arange(len(task.points))
+    return task.solver(task.points, time_limit_s=task.budget, seed=task.seed).order
+
+
+def _path_length(pts: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()) if len(pts) > 1 else 0.0
+
+
+def _program(opt: Options, order, stops, zone_tours, frames, comp) -> tuple[np.ndarray, int]:
+    """The program rows (zone, platform, q, target, normal) in execution order, and how
+    many targets the SQP solved."""
+    rows, q_prev, n_sqp = [], Q_HOME.copy(), 0
+    for z in order:
+        tour = zone_tours[z]
+        stop = stops[z]
+        seq = ik_sequence(frames[tour], stop, q_prev)
+        bounds = np.column_stack([stop - opt.platform_margin, stop + opt.platform_margin])
+        for i, k in enumerate(tour):
+            plat, q = stop, seq.q[i]
+            if not seq.reachable[i]:
+                res = sqp(frames[k], stop, q_prev, bounds, options=opt.sqp)
+                if not res.success:
+                    p = comp.points[k]
+                    raise InfeasibleError(
+                        f"target {k} at ({p[0]:.0f}, {p[1]:.0f}, {p[2]:.0f}) mm cannot be "
+                        f"reached within {opt.sqp.position_tol_mm:g} mm / "
+                        f"{opt.sqp.axis_tol_deg:g} deg from zone {z} (IK and SQP failed)",
+                        reason="reach",
+                    )
+                plat, q = res.platform, res.q
+                n_sqp += 1
+            q_prev = q
+            rows.append(np.r_[z, plat, q, comp.points[k], comp.normals[k]])
+    return np.array(rows), n_sqp
+
+
+def platform_height(flange: np.ndarray, cylinder: Cylinder) -> float:
     """The platform height t_z [mm] that puts the most flange points within the cylinder's
     height (a sliding window over their sorted heights; the midpoint of the feasible t_z
     range of the best window). The paper paints a flat roof at one height; points outside
@@ -319,7 +293,7 @@ def platform_height(flange: np.ndarray, cylinder) -> float:
     return 0.5 * (lo + hi)
 
 
-def _check_heights(flange: np.ndarray, cylinder, t_z: float, margin: float) -> None:
+def _check_heights(flange: np.ndarray, cylinder: Cylinder, t_z: float, margin: float) -> None:
     """Raise when some flange points fit the cylinder's height at no platform height within
     ``t_z ± margin`` (the SQP's platform bounds): no stop can reach them."""
     lo0, hi0 = platform_height_range(np.zeros((1, 3)), cylinder)  # t_z range of a point at z=0
@@ -342,15 +316,3 @@ def program_index(program: np.ndarray, targets: np.ndarray) -> np.ndarray:
     if np.any(dist > 1e-9):
         raise ValueError("program rows whose target is not among the targets")
     return idx
-
-
-def write_program(result: PaintResult, path: str | Path) -> Path:
-    """The program CSV (header :data:`PROGRAM_COLUMNS`), written atomically."""
-    from airis.core.results import atomic_write
-
-    path = Path(path)
-    with atomic_write(path) as fh:
-        fh.write(",".join(PROGRAM_COLUMNS) + "\n")
-        for row in result.program:
-            fh.write(f"{int(row[0])}," + ",".join(f"{v:.10g}" for v in row[1:]) + "\n")
-    return path

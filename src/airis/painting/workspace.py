@@ -21,7 +21,7 @@ Choices where the paper is silent: the ball is centred on the shoulder (origin o
 ``d1`` from the base along joint 1's axis); ``163`` mm (``top_offset``) is measured from that
 centre along the axis toward the mount (world +z, since the arm hangs, Eq. 8); the points the
 cylinder must contain are the flange points ``T·T_dis⁻¹·T_tool⁻¹`` (Eq. 27, Fig. 25; see
-:func:`airis.painting.kinematics.flange_positions`), not the paint targets themselves.
+:func:`airis.painting.nine_axis.flange_positions`), not the paint targets themselves.
 
 Observed (tested): with a vertical spray axis, every flange point of the cylinder has an
 analytic IK solution except those within ``d4 = 109.2`` mm of joint 1's axis (the shoulder
@@ -45,7 +45,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from airis.errors import InfeasibleError, InputError
-from airis.painting.kinematics import ROT_X_PI, T_FLANGE_TARGET, TABLE1_DH
+from airis.painting.nine_axis import ROT_X_PI, T_FLANGE_TARGET, TABLE1_DH
 
 logger = logging.getLogger(__name__)
 
@@ -201,12 +201,12 @@ def in_recommended(
     """Which points lie in the recommended cylinder at a platform position.
 
     A flange point inside the cylinder can be reached without moving the platform (the
-    paper's recommended region); the analytic IK (:func:`~airis.painting.kinematics.
+    paper's recommended region); the analytic IK (:func:`~airis.painting.ik.
     ik_all`) may still find no solution for an unusual spray direction.
 
     Args:
         points: flange points (N, 3) or (3,) in the world frame [mm] (see
-            :func:`airis.painting.kinematics.flange_positions`; use
+            :func:`airis.painting.nine_axis.flange_positions`; use
             :func:`targets_in_recommended` for target poses).
         cylinder: the region (:func:`workspace_cylinder`).
         platform: platform position ``(t_x, t_y, t_z)`` (3,) [mm]; the robot base sits at

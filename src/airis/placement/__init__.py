@@ -10,7 +10,15 @@ Implements:
     * the exhaustive 3-D grid (Sec. 2.2, s = 0.03 m) and a CMA-ES search (the
       Discussion's suggestion of a global optimizer) in :mod:`airis.placement.search`;
     * the ten runs A1 ... E2 (:mod:`airis.placement.scenarios`) and the Table 2
-      reproduction (:mod:`airis.placement.reproduce`).
+      reproduction (:mod:`airis.placement.reproduce`);
+    * the system contract: the run's parameters (:mod:`airis.placement.options`), the
+      one way to run it (:mod:`airis.placement.pipeline`) and its outcome
+      (:mod:`airis.placement.result`);
+    * what only placement uses: the cell YAML (:mod:`airis.placement.cell`), the coal
+      collision world (:mod:`airis.placement.collision`), line/arc/dwell tool paths
+      (:mod:`airis.placement.paths`), IK branch tracking and joint-limit fitting
+      (:mod:`airis.placement.branches`) and the MuJoCo inverse-dynamics cross-check
+      (:mod:`airis.placement.validation`).
 
 ERRATA 12 choices: w_j uses the paper's Table 1 ratings for the UR3
 (56/56/28/12/12/12 N·m, π/π/π/2π/2π/2π rad/s), not the URDF's effort limits; the range of

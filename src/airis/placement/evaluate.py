@@ -8,7 +8,7 @@ For a base position p (base axes parallel to the world's) the evaluator
    geometry, see :func:`wrist_reach_bound`), or when IK fails on every 8th sample;
 2. solves the analytic UR IK for every sample (all 8 solutions, vectorized);
 3. follows every solution of the first sample along the path, always taking the
-   nearest solution (:func:`airis.core.ur_ik.track_branches`); a branch that must
+   nearest solution (:func:`airis.placement.branches.track_branches`); a branch that must
    jump more than ``continuity_factor · ω_lim · Δt`` in one step is discontinuous
    (it passes a singularity) and is rejected as a velocity-limit violation;
 4. for each continuous branch: shifts joints by 2πk into the position limits,
@@ -35,13 +35,15 @@ from typing import Literal
 
 import numpy as np
 
-from airis.core.cell import Cell
-from airis.core.collision import CollisionChecker, CollisionHit
+from airis.core.checks import require_choice, require_finite
 from airis.core.differentiation import velocity_acceleration
 from airis.core.executor import worker_cache
 from airis.core.robot import RobotModel, collision_exclusions_srdf, example_robot_urdf, load_urdf
 from airis.core.trajectory import PoseTrajectory
-from airis.core.ur_ik import URKinematics, limit_fit, track_branches
+from airis.core.ur_ik import URKinematics
+from airis.placement.branches import limit_fit, track_branches
+from airis.placement.cell import Cell
+from airis.placement.collision import CollisionChecker, CollisionHit
 from airis.placement.wear import JointRatings, WearScore, joint_work, wear_score
 
 logger = logging.getLogger(__name__)
@@ -91,12 +93,10 @@ class PlacementOptions:
     collision_resolution: float = 0.01
 
     def __post_init__(self) -> None:
-        if not self.collision_resolution >= 0:
-            raise ValueError("collision_resolution must be >= 0")
-        if self.velocity_limits not in ("ratings", "urdf"):
-            raise ValueError("velocity_limits must be 'ratings' or 'urdf'")
-        if self.continuity_factor <= 1.0:
-            raise ValueError("continuity_factor must be > 1")
+        require_finite("collision_resolution", self.collision_resolution, lo=0.0)
+        require_choice("velocity_limits", self.velocity_limits, ("ratings", "urdf"))
+        require_finite("continuity_factor", self.continuity_factor, lo=1.0, lo_open=True)
+        require_finite("gravity", self.gravity, lo=0.0)
 
 
 @dataclass(frozen=True)
@@ -269,6 +269,14 @@ class PlacementEvaluator:
         self.o1_base = (self.kin.T_base_dh @ np.array([0.0, 0.0, self.kin.d1, 1.0]))[:3]
         self.o5_world = o5_dh
         self.o5_hull = _hull_vertices(o5_dh)
+        hull = self.o5_hull
+        # extreme hull vertices along the axes and the diagonals, and a bounding sphere
+        dirs = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1], [1, 1, -1], [1, -1, 1],
+                         [-1, 1, 1]], dtype=float)  # fmt: skip
+        proj = hull @ dirs.T
+        self._extreme = np.unique(np.r_[proj.argmin(axis=0), proj.argmax(axis=0)])
+        centre = (hull.min(axis=0) + hull.max(axis=0)) / 2
+        self._sphere = (centre, float(np.linalg.norm(hull - centre, axis=1).max()))
         self.reach = wrist_reach_bound(self.kin) + 1e-9
         # samples for the early reach test (every 8th and the last)
         self.probe = np.unique(np.r_[np.arange(0, len(self.t), 8), len(self.t) - 1])
@@ -282,11 +290,21 @@ class PlacementEvaluator:
         """
         bases = np.atleast_2d(bases)
         shoulder = bases + self.o1_base
-        out = np.ones(len(bases), dtype=bool)
         V = self.o5_hull
-        for k in range(0, len(bases), 4096):
-            d2 = ((V[None, :, :] - shoulder[k : k + 4096, None, :]) ** 2).sum(axis=2)
-            out[k : k + 4096] = d2.max(axis=1) <= self.reach**2
+        r2 = self.reach**2
+        # Exact shortcuts before the full test: beyond reach of one extreme vertex is
+        # out (the same squared distances as the full test's), within reach of the
+        # hull's bounding sphere is in (with a margin for rounding); the rest is tested
+        # against every vertex.
+        d2 = ((V[self._extreme][None, :, :] - shoulder[:, None, :]) ** 2).sum(axis=2)
+        out = d2.max(axis=1) <= r2
+        centre, radius = self._sphere
+        inside = np.linalg.norm(shoulder - centre, axis=1) + radius <= self.reach - 1e-9
+        rest = np.flatnonzero(out & ~inside)
+        for k in range(0, len(rest), 4096):
+            idx = rest[k : k + 4096]
+            d2 = ((V[None, :, :] - shoulder[idx, None, :]) ** 2).sum(axis=2)
+            out[idx] = d2.max(axis=1) <= r2
         return out
 
     def _solve(self, base: np.ndarray) -> np.ndarray:

@@ -1,34 +1,43 @@
 """Reproduction of Kot et al.'s experiment (paper 12, Table 2 and Figs. 5-8).
 
 Runs the grid search on the ten shipped runs A1 ... E2, and CMA-ES beside it, and
-adds a section to the HTML report: our Table 2 next to the paper's, the f_f heatmaps
-(Fig. 6), the box plot (Fig. 5), best-vs-worst wear bars (Fig. 7) and the joint-3
-power traces (Fig. 8). The paper's trajectories are not published (ERRATA 12), so
-the numbers can agree only in kind: the report says where they fall outside the
-paper's ranges and why.
+fills the placement section of the HTML report: our Table 2 next to the paper's, the
+f_f heatmaps (Fig. 6), the box plot (Fig. 5), best-vs-worst wear bars (Fig. 7), the
+joint-3 power traces (Fig. 8) and a MuJoCo cross-check of the torques. The paper's
+trajectories are not published (ERRATA 12), so the numbers can agree only in kind: the
+report says where they fall outside the paper's ranges and why.
+
+``full``: all ten runs on the paper's grid s = 0.03 m (about 30 min on 2 cores).
+``quick``: all ten runs on a grid of s = 0.09 m (27 times fewer candidates).
 """
 
 from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from airis.core.cell import default_cell
-from airis.core.executor import Executor
+from airis.core.checks import require_choice
+from airis.core.executor import Executor, InProcessExecutor
 from airis.core.report import Report
+from airis.core.system import BUDGETS, Budget, Progress, Section
+from airis.placement import pipeline
 from airis.placement.evaluate import PlacementProblem, evaluator_for
+from airis.placement.options import Options
 from airis.placement.paper import PAPER_IMP_A, PAPER_IMP_W, PAPER_TABLE2
 from airis.placement.plot import plot_boxplot, plot_heatmap, plot_joint_trace, plot_wear_bars
 from airis.placement.scenarios import RUNS, run_trajectory
-from airis.placement.search import PlacementResult, cmaes_search, grid_search
-from airis.placement.wear import ratings_for
+from airis.placement.search import PlacementResult
 
 logger = logging.getLogger(__name__)
+
+PAPER_STEP = 0.03  #: the paper's grid spacing s [m] (Sec. 2.2)
+QUICK_STEP = 0.09  #: the quick budget's grid spacing [m]
+CMAES_FRACTION = 0.1  #: CMA-ES gets this fraction of the grid's evaluations (at least 40)
+TITLE = "Paper 12: robot placement for minimum joint wear (Kot et al.)"
 
 
 @dataclass
@@ -40,50 +49,91 @@ class RunOutcome:
     cmaes_s: float
 
 
-def run_placement_experiment(
+def run_experiment(
     runs: tuple[str, ...] = RUNS,
     *,
-    step: float = 0.03,
+    step: float = PAPER_STEP,
     executor: Executor | None = None,
-    cmaes_budget_fraction: float = 0.1,
+    cmaes_budget_fraction: float = CMAES_FRACTION,
     seed: int = 0,
-    on_progress: Callable[[str, int, int], None] | None = None,
+    progress: Progress | None = None,
 ) -> list[RunOutcome]:
-    """Grid (and CMA-ES with ≤ the given fraction of the grid's evaluations) per run."""
+    """Grid (and CMA-ES with the given fraction of the grid's evaluations) per run,
+    each through :func:`airis.placement.pipeline.run`."""
     out = []
     for run in runs:
-        traj = run_trajectory(run)
-        problem = PlacementProblem("ur3", traj, default_cell(), ratings_for("ur3"))
         t0 = time.perf_counter()
-
-        def cb(done: int, total: int, run: str = run) -> None:
-            if on_progress is not None:
-                on_progress(run, done, total)
-
-        grid = grid_search(problem, step=step, executor=executor, on_progress=cb)
+        grid = pipeline.run(Options(trajectory=run, step=step), progress, executor).search
         t1 = time.perf_counter()
         budget = max(40, int(cmaes_budget_fraction * grid.candidates))
-        cm = cmaes_search(problem, step=step, executor=executor, budget=budget, seed=seed)
+        opts = Options(trajectory=run, step=step, search="cmaes", budget=budget, seed=seed)
+        cm = pipeline.run(opts, progress, executor).search
         t2 = time.perf_counter()
         out.append(RunOutcome(run, grid, cm, t1 - t0, t2 - t1))
         logger.info("%s: grid %.1f s, cmaes %.1f s", run, t1 - t0, t2 - t1)
     return out
 
 
+def section(
+    budget: Budget = "quick",
+    executor: Executor | None = None,
+    out: Path = Path("airis-out/figures/placement"),
+    progress: Progress | None = None,
+    runs: tuple[str, ...] | None = None,
+    step: float | None = None,
+) -> Section:
+    """The placement part of ``airis reproduce``.
+
+    Args:
+        budget: ``full``: the ten runs on the paper's grid (s = 0.03 m); ``quick``: the
+            ten runs on s = 0.09 m.
+        executor: where the candidates are evaluated (default: this process).
+        out: folder for the figures.
+        progress: ``progress(stage, done, total)``.
+        runs: the runs to reproduce (default: all ten).
+        step: grid spacing [m] (default: the budget's).
+
+    Returns:
+        The section; ``summary[run]`` holds ``paper``, ``ours`` (the grid's JSON),
+        ``cmaes``, ``grid_seconds``, ``cmaes_seconds`` (and ``mujoco_check`` for A1, B1).
+    """
+    require_choice("budget", budget, BUDGETS)
+    chosen = tuple(r.upper() for r in runs) if runs is not None else RUNS
+    spacing = step if step is not None else (PAPER_STEP if budget == "full" else QUICK_STEP)
+    for run in chosen:  # every run and the spacing checked before the first grid
+        Options(trajectory=run, step=spacing)
+    reduced = []
+    if len(chosen) < len(RUNS):
+        reduced.append(f"runs {', '.join(chosen)} of the paper's ten (A1 ... E2)")
+    if spacing != PAPER_STEP:
+        factor = (spacing / PAPER_STEP) ** 3
+        reduced.append(
+            f"grid spacing s = {spacing:g} m instead of the paper's {PAPER_STEP:g} m "
+            f"(about {factor:.3g} times fewer candidates per run)"
+        )
+    ex = executor or InProcessExecutor()
+    outcomes = run_experiment(chosen, step=spacing, executor=ex, progress=progress)
+    body = Report(TITLE)
+    summary = add_to_report(body, outcomes, Path(out), spacing)
+    return Section("placement", TITLE, budget, reduced=reduced, body=body, summary=summary)
+
+
 def _within(v: float, lo: float, hi: float) -> bool:
     return lo <= v <= hi
 
 
-def add_to_report(report: Report, outcomes: list[RunOutcome], figdir: Path) -> dict:
+def add_to_report(
+    report: Report, outcomes: list[RunOutcome], figdir: Path, step: float = PAPER_STEP
+) -> dict:
     """Append the placement section to ``report``; returns the JSON summary."""
     figdir.mkdir(parents=True, exist_ok=True)
-    report.heading("Robot placement for minimum joint wear (Kot et al., paper 12)")
     report.paragraph(
-        "UR3 (example-robot-data ur3_robot.urdf), torques by Pinocchio RNEA, ratings of the "
-        "paper's Table 1, 3-D grid s = 0.03 m, every continuous analytic-IK branch evaluated "
-        "and the least-wear one kept. The paper's five paths exist only as a picture "
-        "(Fig. 3), so ours are new paths in the same spirit (lines, arcs, corners, dwells, "
-        "re-orientation): compare the kind of result, not the digits."
+        "UR3 (example-robot-data ur3_robot.urdf), torques by Pinocchio RNEA, ratings of "
+        f"the paper's Table 1, 3-D grid s = {step:g} m (the paper: 0.03 m), every "
+        "continuous analytic-IK branch evaluated and the least-wear one kept. The paper's "
+        "five paths exist only as a picture (Fig. 3), so ours are new paths in the same "
+        "spirit (lines, arcs, corners, dwells, re-orientation): compare the kind of "
+        "result, not the digits."
     )
     rows = []
     summary: dict = {}
@@ -137,7 +187,7 @@ def add_to_report(report: Report, outcomes: list[RunOutcome], figdir: Path) -> d
             "imp_A^B ours %",
             "f_f^B CMA-ES",
             "CMA-ES evals/grid",
-            "grid time [s]",
+            "grid time (s)",
         ],
         rows,
         caption="Table 2: paper vs airis (grid) and airis CMA-ES",
@@ -214,8 +264,7 @@ def add_to_report(report: Report, outcomes: list[RunOutcome], figdir: Path) -> d
             ),
             f"wear {o.run}",
         )
-        traj = run_trajectory(o.run)
-        problem = PlacementProblem("ur3", traj, default_cell(), ratings_for("ur3"))
+        problem = pipeline.problem_for(Options(trajectory=o.run, step=step))
         ev = evaluator_for(problem)
         _, tb = ev.evaluate(o.grid.best.base, trace=True)
         _, tw = ev.evaluate(o.grid.worst.base, trace=True)
@@ -239,7 +288,8 @@ def add_to_report(report: Report, outcomes: list[RunOutcome], figdir: Path) -> d
         )
     times = [s["grid_seconds"] for s in summary.values()]
     report.paragraph(
-        f"Grid search time per run: {min(times):.0f}-{max(times):.0f} s on this machine "
+        f"Grid search time per run at s = {step:g} m: {min(times):.0f}-{max(times):.0f} s on "
+        "this machine "
         "(goal: the A1 grid in at most 60 s on 2 cores; the paper needed a custom C++ "
         "kinematic pre-filter plus CoppeliaSim, whose run time it does not report)."
     )
@@ -250,7 +300,7 @@ def mujoco_crosscheck(problem: PlacementProblem, trace) -> dict | None:
     """Max relative difference between our RNEA torques and MuJoCo's inverse dynamics on
     the chosen branch (None if the ``validation`` extra is missing)."""
     try:
-        from airis.core.validation import mujoco_inverse_dynamics
+        from airis.placement.validation import mujoco_inverse_dynamics
     except ImportError:
         return None
     try:

@@ -23,8 +23,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from airis.core.checks import parse_floats, require_finite, require_size
 from airis.core.executor import Executor, InProcessExecutor
-from airis.errors import InfeasibleError, InputError
+from airis.errors import AirisError, InfeasibleError, InputError
 from airis.placement.evaluate import (
     REASON_TEXT,
     CandidateResult,
@@ -33,11 +34,13 @@ from airis.placement.evaluate import (
     evaluate_bases,
     evaluator_for,
 )
+from airis.placement.options import MAX_GRID_POINTS, grid_size
 from airis.placement.wear import improvement
 
 logger = logging.getLogger(__name__)
 
-Progress = Callable[[int, int], None]
+#: ``on_progress(done, total)``: candidates evaluated so far
+OnProgress = Callable[[int, int], None]
 
 
 @dataclass(frozen=True)
@@ -57,8 +60,9 @@ class Region:
             or np.any(hi < lo)
         ):
             raise InputError(
-                f"region must be finite xmin,xmax,ymin,ymax,zmin,zmax with min <= max, "
-                f"got lo={lo.tolist()} hi={hi.tolist()}"
+                f"must be finite xmin,xmax,ymin,ymax,zmin,zmax with min <= max, "
+                f"got lo={lo.tolist()} hi={hi.tolist()}",
+                param="region",
             )
         object.__setattr__(self, "lo", lo)
         object.__setattr__(self, "hi", hi)
@@ -66,14 +70,7 @@ class Region:
     @classmethod
     def parse(cls, text: str) -> Region:
         """Parse ``xmin,xmax,ymin,ymax,zmin,zmax`` [m]."""
-        try:
-            v = [float(x) for x in text.split(",")]
-        except ValueError:
-            raise InputError(f"--region: not numbers: {text!r}") from None
-        if len(v) != 6:
-            raise InputError(
-                f"--region needs 6 numbers xmin,xmax,ymin,ymax,zmin,zmax, got {len(v)}"
-            )
+        v = parse_floats("region", text, size=6)
         return cls(np.array(v[0::2]), np.array(v[1::2]))
 
 
@@ -193,10 +190,13 @@ def grid_points(
 
     Without a region, only points within reach of the whole path are kept.
     """
-    if not step > 0:
-        raise InputError(f"--step must be positive, got {step}")
+    require_finite("step", step, lo=0.0, lo_open=True)
     use_reach = region is None
     region = region or default_region(problem, step)
+    # the lattice's size is bounded before anything is allocated
+    n = grid_size(tuple(region.lo), tuple(region.hi), step)
+    require_size("region" if not use_reach else "step", n, limit=MAX_GRID_POINTS,
+                 what="grid points (use a larger --step or a smaller --region)")  # fmt: skip
     # a zero-width axis (e.g. zmin = zmax: a plane) keeps its one value even off the lattice
     axes = [
         np.array([lo])
@@ -204,9 +204,6 @@ def grid_points(
         else np.arange(np.ceil(lo / step - 1e-9), np.floor(hi / step + 1e-9) + 1) * step
         for lo, hi in zip(region.lo, region.hi, strict=True)
     ]
-    n = np.prod([len(a) for a in axes])
-    if n > 5_000_000:
-        raise InputError(f"the grid would have {n} points; use a larger --step or a --region")
     pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     pts = np.round(pts, 12)
     ev = evaluator_for(problem)
@@ -222,7 +219,7 @@ def _evaluate_many(
     problem: PlacementProblem,
     pts: np.ndarray,
     executor: Executor,
-    on_progress: Progress | None,
+    on_progress: OnProgress | None,
 ) -> list[CandidateResult]:
     chunk = 16
     chunks = [pts[i : i + chunk] for i in range(0, len(pts), chunk)]
@@ -246,7 +243,7 @@ def grid_search(
     step: float = 0.03,
     region: Region | None = None,
     executor: Executor | None = None,
-    on_progress: Progress | None = None,
+    on_progress: OnProgress | None = None,
 ) -> PlacementResult:
     """The paper's exhaustive grid search. Raises InfeasibleError when nothing is valid."""
     executor = executor or InProcessExecutor()
@@ -274,7 +271,7 @@ def cmaes_search(
     seed: int = 0,
     sigma0: float | None = None,
     popsize: int = 8,
-    on_progress: Progress | None = None,
+    on_progress: OnProgress | None = None,
 ) -> PlacementResult:
     """CMA-ES over continuous base positions (``cma`` package), within ``budget`` evaluations.
 
@@ -288,10 +285,15 @@ def cmaes_search(
         sigma0: initial step size [m] (default 2·step).
         popsize: CMA-ES population per generation.
     """
-    import cma
+    try:
+        import cma
+    except ImportError:
+        raise AirisError("CMA-ES needs the cma package: pip install 'airis[placement]'") from None
 
     if budget < 2 * popsize:
-        raise InputError(f"--budget must be at least {2 * popsize} (two generations), got {budget}")
+        raise InputError(
+            f"must be at least {2 * popsize} (two generations), got {budget}", param="budget"
+        )
     executor = executor or InProcessExecutor()
     t0 = time.perf_counter()
     use_reach = region is None

@@ -33,8 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from airis.core.polygon_map import MapCollision, PolygonMap, circle_polygon
 from airis.errors import InfeasibleError, InputError
+from airis.planning.collision import MapCollision
+from airis.planning.polygon_map import PolygonMap, circle_polygon
 from airis.planning.postprocess import midpoint_interpolation, path_length, post_triangular
 from airis.planning.rrt import RRTOptions, RRTResult, rrt
 

@@ -1,6 +1,6 @@
 """OMPL peer baseline for paper 06 (Kang, Choi & Jung 2021, RRT + midpoint interpolation).
 
-Runs OMPL's RRT, RRT-Connect or RRT* on a :class:`~airis.core.polygon_map.PolygonMap` with the
+Runs OMPL's RRT, RRT-Connect or RRT* on a :class:`~airis.planning.polygon_map.PolygonMap` with the
 same start, goal and collision geometry as our planner, so that planning times and path lengths
 can be compared in one process.
 
@@ -32,7 +32,7 @@ Choices (OMPL 2.0.1's nanobind bindings):
       (see :func:`ompl_plan_profiled`).
     * OMPL's console output is switched off (``LOG_NONE``) during a call and restored after.
 
-OMPL is an optional dependency: ``pip install 'airis[baselines]'``.
+OMPL is an optional dependency: ``pip install 'airis[planning]'``.
 """
 
 from __future__ import annotations
@@ -46,8 +46,9 @@ from typing import Any, Literal, NamedTuple, get_args
 
 import numpy as np
 
-from airis.core.polygon_map import MapCollision, PolygonMap
 from airis.errors import InputError
+from airis.planning.collision import MapCollision
+from airis.planning.polygon_map import PolygonMap
 
 log = logging.getLogger(__name__)
 
@@ -95,13 +96,35 @@ class OmplProfile(NamedTuple):
         return self.callback_ms / self.total_ms if self.total_ms > 0 else float("nan")
 
 
-def _import_ompl() -> tuple[Any, Any, Any]:
+#: what to install for the OMPL baseline
+OMPL_INSTALL_HINT = "the OMPL baseline needs ompl: pip install 'airis[planning]'"
+
+
+def ompl_available() -> bool:
+    """Whether the optional OMPL bindings can be imported."""
     try:
-        from ompl import base as ob
-        from ompl import geometric as og
-        from ompl import util as ou
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError("the OMPL baseline needs ompl: pip install 'airis[baselines]'") from exc
+        import ompl  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def require_ompl() -> None:
+    """Check that OMPL is installed (before any work of a run that needs it).
+
+    Raises:
+        InputError: OMPL is missing (``param="baseline"``; the message names the extra).
+    """
+    if not ompl_available():
+        raise InputError(OMPL_INSTALL_HINT, param="baseline")
+
+
+def _import_ompl() -> tuple[Any, Any, Any]:
+    require_ompl()
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
     return ob, og, ou
 
 

@@ -13,7 +13,7 @@ in scale as well as in ratio; times are not (other machines and implementations)
 
 from __future__ import annotations
 
-#: method keys of :mod:`airis.planning.experiment` that the paper reports
+#: method keys of :mod:`airis.planning.trials` that the paper reports
 PAPER_METHODS = ("rrt", "midpoint_eps50", "midpoint_eps30", "midpoint_eps10")
 
 #: per map: method -> {length_px, length_pct, time_ms, time_pct}

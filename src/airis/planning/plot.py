@@ -15,7 +15,7 @@ import numpy as np
 from airis.core.plotting import pyplot, save_png
 
 if TYPE_CHECKING:
-    from airis.core.polygon_map import PolygonMap
+    from airis.planning.polygon_map import PolygonMap
     from airis.planning.rrt import Tree
 
 _COLOURS = ("tab:red", "tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown")
@@ -76,35 +76,3 @@ def plot_paths(
     ax.set_title(title or m.name)
     ax.legend(loc="best", fontsize=7)
     return save_png(fig, out_png)
-
-
-def plot_trial(m: PolygonMap, options, seed: int, epsilons, out_png: str | Path) -> Path:
-    """Run one trial (``np.random.default_rng(seed)``, as trial 0 of
-    :func:`~airis.planning.experiment.run_trials` with that seed) and draw its tree, raw
-    path, post-triangular path, the ε sweep and the visibility-graph optimum.
-
-    Raises:
-        InfeasibleError: RRT found no path within the sample budget.
-    """
-    from airis.core.polygon_map import MapCollision
-    from airis.errors import InfeasibleError
-    from airis.planning.experiment import method_key
-    from airis.planning.postprocess import midpoint_interpolation_sweep, post_triangular
-    from airis.planning.rrt import rrt_map
-    from airis.planning.visibility import shortest_path
-
-    col = MapCollision(m)
-    r = rrt_map(m, options, np.random.default_rng(seed), col)
-    if not r.success:
-        raise InfeasibleError(
-            f"no path within the sample budget ({r.samples} samples) to plot", reason="budget"
-        )
-    free, batch = col.segment_free, col.segments_free
-    paths = {"RRT": r.path, "post triangular": post_triangular(r.path, free, segments_free=batch)}
-    swept = midpoint_interpolation_sweep(r.path, free, epsilons, segments_free=batch)
-    for e, p in zip(epsilons, swept, strict=True):
-        paths[method_key(e)] = p
-    optimum = shortest_path(m, col).path
-    return plot_paths(
-        m, paths, out_png, tree=r.tree, optimum=optimum, title=f"{m.name}, seed {seed}"
-    )

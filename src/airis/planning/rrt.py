@@ -28,7 +28,8 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 if TYPE_CHECKING:
-    from airis.core.polygon_map import MapCollision, PolygonMap
+    from airis.planning.collision import MapCollision
+    from airis.planning.polygon_map import PolygonMap
 
 log = logging.getLogger(__name__)
 
@@ -270,8 +271,8 @@ def rrt_map(
     rng: np.random.Generator | None = None,
     collision: MapCollision | None = None,
 ) -> RRTResult:
-    """:func:`rrt` on a :class:`~airis.core.polygon_map.PolygonMap` (samples over its bounds)."""
-    from airis.core.polygon_map import MapCollision
+    """:func:`rrt` on a :class:`~airis.planning.polygon_map.PolygonMap` (samples its bounds)."""
+    from airis.planning.collision import MapCollision
 
     col = MapCollision(m) if collision is None else collision
     b = m.bounds

@@ -7,7 +7,7 @@ The graph's nodes are the start, the goal and the obstacle vertices inside the b
 nodes are joined when the open segment between them misses every obstacle's *interior*
 (shapely ``relate_pattern(polygon, segment, "T********")`` is False). Segments that run
 along an obstacle edge or touch a vertex are therefore allowed: the optimum is the
-infimum over the closure of the free space. :class:`~airis.core.polygon_map.MapCollision`
+infimum over the closure of the free space. :class:`~airis.planning.collision.MapCollision`
 treats boundaries as obstacles, so every path our planners return is strictly free and
 never shorter than this optimum. Dijkstra (networkx) gives the shortest path.
 
@@ -26,7 +26,8 @@ import numpy as np
 from airis.errors import InfeasibleError
 
 if TYPE_CHECKING:
-    from airis.core.polygon_map import MapCollision, PolygonMap
+    from airis.planning.collision import MapCollision
+    from airis.planning.polygon_map import PolygonMap
 
 
 class OptimalPath(NamedTuple):
