@@ -30,14 +30,10 @@ def command(
     epsilon: Annotated[
         str, typer.Option(help="midpoint-interpolation thresholds ε in px, comma separated")
     ] = "50,30,10",
-    # counts are read as numbers so that NaN, inf or 1e300 get Options' one-line message
-    trials: Annotated[float, typer.Option(metavar="<int>", help="trials (the paper: 100)")] = 100,
+    trials: Annotated[int, typer.Option(help="trials (the paper: 100)")] = 100,
     seed: SeedOpt = 0,
     step: Annotated[float, typer.Option(help="RRT step λ in px")] = 30.0,
-    max_samples: Annotated[
-        float, typer.Option(metavar="<int>", help="RRT sample budget per trial")
-    ] = 20000,
-    # a string, so that a bad choice gets Options' one-line message
+    max_samples: Annotated[int, typer.Option(help="RRT sample budget per trial")] = 20000,
     baseline: Annotated[
         str, typer.Option(metavar="<none|ompl>", help="peer baseline: none or ompl")
     ] = "none",
