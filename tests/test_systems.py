@@ -60,10 +60,14 @@ def test_done_system_follows_the_contract(info):
 
 
 def test_help_lists_every_system_and_version():
+    import typer
+
+    commands = set(typer.main.get_command(app).commands)
+    assert commands == {s.command for s in registered()} | {"reproduce"}
     r = runner.invoke(app, ["--help"])
     assert r.exit_code == 0
-    for s in registered():
-        assert s.command in r.output
+    for s in SYSTEMS:
+        assert s.title in r.output
     r = runner.invoke(app, ["--version"])
     assert r.exit_code == 0 and r.output.strip() == f"airis {airis.__version__}"
 

@@ -19,7 +19,7 @@ def run(*args):
 
 
 def test_explore_json():
-    r = run("explore", "intro", "--json", "--memory")
+    r = run("explore", "intro", "--json")
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert set(d) >= {"states", "transitions", "runtime_s", "peak_memory_mb"}
@@ -122,8 +122,8 @@ def test_every_command_runs_with_no_arguments():
     assert r.exit_code == 2 and "--goal is required" in r.stderr
 
 
-def test_explore_memory_only_when_asked_and_out(tmp_path):
-    r = run("explore", "intro", "--json", "--out", str(tmp_path / "run"))
+def test_explore_no_memory_and_out(tmp_path):
+    r = run("explore", "intro", "--json", "--no-memory", "--out", str(tmp_path / "run"))
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert d["peak_memory_mb"] is None  # the run time is never measured under tracemalloc

@@ -3,6 +3,7 @@
 Each system's ``tests/<system>/cli_cases.py`` describes its command (see
 :mod:`tests.cli.contract`); this file applies the same checks to all of them:
 
+* the command with no arguments runs on its shipped default (a slow test);
 * a quick run (``QUICK_ARGS``) exits 0 and ``--json`` prints only JSON;
 * ``--out DIR`` writes ``config.json`` and ``result.json`` whose result is the ``--json``
   document;
@@ -49,6 +50,18 @@ def test_quick_run_json_and_out(system, tmp_path, monkeypatch):
     assert isinstance(config, dict) and config
     ignore = set(getattr(cc, "TIMING_KEYS", ()))
     assert strip_timing(result, ignore) == strip_timing(doc, ignore)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("system", SYSTEMS)
+def test_runs_with_no_arguments(system, tmp_path, monkeypatch):
+    """The shipped default: the command alone (``airis rrt``, ``airis bigraph explore``)."""
+    cc = cases_module(system)
+    monkeypatch.chdir(tmp_path)
+    r = invoke(cc.COMMAND)
+    assert r.exit_code == 0, r.output + r.stderr
+    assert r.stdout.strip()
+    assert list(tmp_path.iterdir()) == [], "a run without --out/--plot writes no file"
 
 
 @pytest.mark.parametrize("system", SYSTEMS)

@@ -35,7 +35,8 @@ def test_help_is_plain_text(path):
     text = r.output
     assert "``" not in text and ":func:" not in text and ":class:" not in text
     assert not re.search(r"\(default[: ]", text, re.I), "defaults are stated by Typer"
-    for line in text.splitlines():  # command summaries end where the sentence ends
+    for line in text.splitlines():  # command summaries are not cut at an abbreviation
         m = re.match(r"\s{2}(\S+)\s{2,}(.*)$", line)
-        if m and not m.group(1).startswith("-") and m.group(2).endswith("..."):
-            assert not re.search(r"\b(Sec|Eq|Fig|Table|e\.g|i\.e)\.\.\.\.$", m.group(2)), line
+        if m and not m.group(1).startswith("-"):
+            summary = m.group(2).removesuffix("...")
+            assert not re.search(r"\b(Sec|Eq|Eqs|Fig|e\.g|i\.e|et al)\.$", summary), line

@@ -127,6 +127,8 @@ def test_bad_urdf_is_one_line_without_parser_noise(tmp_path, content):
 def test_infeasible_run_exits_1_and_writes_nothing(tmp_path):
     r = runner.invoke(app, ["mobile-manipulator", "--objective", "arm", "--json",
                             "--out", str(tmp_path / "j.csv")])  # fmt: skip
-    assert r.exit_code == 1 and r.stdout.strip() == ""
+    assert r.exit_code == 1
+    doc = json.loads(r.stdout)  # issue 3: the JSON says feasible false and why
+    assert doc["feasible"] is False and "step" in doc["failure"]
     assert "infeasible" in r.stderr and "step" in r.stderr
     assert not any(tmp_path.iterdir())

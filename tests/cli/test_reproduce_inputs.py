@@ -17,6 +17,8 @@ from tests.cli.contract import READ_ONLY, invoke, snapshot
         (["--step", "nan"], "--step"),
         (["--step", "inf"], "--step"),
         (["--step=-0.1"], "--step"),
+        (["--step", "0.001", "--systems", "planning,placement"], "--step"),
+        (["--rrt-trials", "5", "--systems", "bigraphs"], "--rrt-trials"),
         (["--runs", "Q7"], "Q7"),
         (["--runs", ","], "--runs"),
         (["--systems", "nope"], "--systems"),

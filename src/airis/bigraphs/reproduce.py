@@ -41,9 +41,10 @@ from airis.bigraphs.statespace import (
 from airis.bigraphs.tts import explore
 from airis.bigraphs.verify import extend_walk, verify_walk
 from airis.bigraphs.walks import parse_walk
+from airis.core.checks import require_choice
 from airis.core.executor import Executor, InProcessExecutor
 from airis.core.report import Report
-from airis.core.system import Budget, Progress, Section, no_progress
+from airis.core.system import BUDGETS, Budget, Progress, Section, no_progress
 
 log = logging.getLogger(__name__)
 
@@ -337,6 +338,7 @@ def section(
         The section; ``summary`` holds ``intro``, ``table21_ok``, ``example1``,
         ``example2`` and ``warehouse`` (with ``size3`` for ``full``).
     """
+    require_choice("budget", budget, BUDGETS)
     t0 = time.perf_counter()
     progress = progress or no_progress
     parts = PARTS_FULL if budget == "full" else PARTS_QUICK

@@ -50,9 +50,9 @@ Sync = Annotated[
 Memory = Annotated[
     bool,
     typer.Option(
-        "--memory",
-        help="also measure the peak memory (tracemalloc) in a second, traced run; "
-        "the reported times come from the untraced run",
+        "--memory/--no-memory",
+        help="measure the peak memory (tracemalloc) in a second, traced run (the reported "
+        "times come from the untraced run); --no-memory skips it",
     ),
 ]
 
@@ -90,12 +90,12 @@ def _check(out: Path | None, **files: Path | None) -> None:
 def explore_cmd(
     file: ModelFile = "intro",
     max_states: MaxStates = 100_000,
-    memory: Memory = False,
+    memory: Memory = True,
     out: OutOpt = None,
     json_: JsonOpt = False,
 ) -> None:
     """Build the tracking transition system; report its size and run time (and, with
-    --memory, its peak memory)."""
+    its peak memory from a second, traced run)."""
     from rich.console import Console
     from rich.table import Table
 
@@ -141,11 +141,12 @@ def plan_cmd(
     max_states: MaxStates = 100_000,
     show: Annotated[int, typer.Option(help="walks listed (all in --json)")] = 10,
     gantt: Annotated[Path | None, typer.Option(help="Gantt PNG of the first walk")] = None,
-    memory: Memory = False,
+    memory: Memory = True,
     out: OutOpt = None,
     json_: JsonOpt = False,
 ) -> None:
-    """Find walks to the goal (Table 22's strategies, Sec. 3.3's requirements)."""
+    """Find walks to the goal with the strategies of Table 22 and the requirements of
+    section 3.3."""
     from rich.console import Console
     from rich.table import Table
 

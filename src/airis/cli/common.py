@@ -19,6 +19,7 @@ library as its flag.
 
 from __future__ import annotations
 
+import stat
 import tempfile
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -96,14 +97,28 @@ def handle_errors(fn: Callable | None = None, *, flags: Mapping[str, str] | None
 # ----- output paths ------------------------------------------------------------------------
 
 
+def _kind(path: Path, flag: str) -> str:
+    """``missing``, ``dir`` or ``file`` (anything else that exists), without a traceback
+    on a path we may not look into."""
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        return "missing"
+    except NotADirectoryError:
+        raise InputError(f"{flag}: a part of the path is a file, not a folder", path=path) from None
+    except OSError as exc:
+        raise InputError(f"{flag}: cannot access ({exc.strerror or exc})", path=path) from None
+    return "dir" if stat.S_ISDIR(st.st_mode) else "file"
+
+
 def _writable_dir(folder: Path, flag: str, target: Path) -> None:
     """The nearest existing ancestor of ``folder`` must be a folder we can create files in."""
     probe = folder
-    while not probe.exists():
+    while _kind(probe, flag) == "missing":
         if probe.parent == probe:
             break
         probe = probe.parent
-    if not probe.is_dir():
+    if _kind(probe, flag) != "dir":
         raise InputError(f"{flag}: {probe} is a file, not a folder", path=target)
     try:  # a real probe: os.access is wrong for root and for read-only mounts
         with tempfile.TemporaryFile(dir=probe):
@@ -118,7 +133,7 @@ def check_out_dir(path: Path | None, flag: str = "--out") -> Path | None:
     """A run folder: missing (it will be created) or an existing writable folder."""
     if path is None:
         return None
-    if path.exists() and not path.is_dir():
+    if _kind(path, flag) == "file":
         raise InputError(f"{flag} must be a folder, not a file", path=path)
     _writable_dir(path, flag, path)
     return path
@@ -130,12 +145,16 @@ def check_output_file(
     """An output file: not a folder, in a folder we can write (created if missing)."""
     if path is None:
         return None
-    if path.is_dir():
+    if _kind(path, flag) == "dir":
         raise InputError(f"{flag} must be a file, not a folder", path=path)
     if suffixes and path.suffix.lower() not in suffixes:
         raise InputError(f"{flag} must end in {' or '.join(suffixes)}", path=path)
     _writable_dir(path.parent, flag, path)
     return path
+
+
+#: image suffixes ``--plot`` refuses (it writes PNG only)
+_OTHER_IMAGES = (".jpg", ".jpeg", ".svg", ".pdf", ".gif", ".bmp", ".tif", ".tiff", ".eps", ".webp")
 
 
 @dataclass(frozen=True)
@@ -157,6 +176,8 @@ def check_plot(path: Path | None, flag: str = "--plot") -> PlotTarget | None:
     """``--plot``: a folder (created if missing) or a path ending in ``.png``."""
     if path is None:
         return None
+    if path.suffix.lower() in _OTHER_IMAGES:
+        raise InputError(f"{flag} writes PNG figures: give a folder or a .png file", path=path)
     target = PlotTarget(path)
     if target.single:
         check_output_file(path, flag)
@@ -182,13 +203,6 @@ def check_positive_workers(workers: int | None) -> int | None:
     return workers
 
 
-def check_seed(seed: int, flag: str = "--seed") -> int:
-    """``--seed``: an integer in [0, 2**63)."""
-    if seed < 0 or seed >= 2**63:
-        raise InputError(f"{flag} must be in [0, 2**63), got {seed}")
-    return seed
-
-
 def executor_for(kind: ExecutorKind | str, workers: int | None, address: str | None):
     """The core executor named by ``--executor/--workers/--address`` (checked first)."""
     from airis.core.executor import make_executor
@@ -196,6 +210,8 @@ def executor_for(kind: ExecutorKind | str, workers: int | None, address: str | N
     check_positive_workers(workers)
     if address is not None and str(kind) != "ray":
         raise InputError("--address needs --executor ray")
+    if workers not in (None, 1) and str(kind) == "inprocess":
+        raise InputError("--workers needs --executor local or ray (inprocess runs one at a time)")
     return make_executor(str(kind), workers=workers, address=address)
 
 
@@ -213,7 +229,6 @@ __all__ = [
     "check_output_file",
     "check_plot",
     "check_positive_workers",
-    "check_seed",
     "emit_json",
     "error_line",
     "executor_for",

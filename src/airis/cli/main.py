@@ -89,12 +89,14 @@ def _register() -> None:
         if isinstance(sub, typer.Typer):
             app.add_typer(sub, name=info.command)
             continue
-        fn = getattr(mod, "command", None) or getattr(mod, info.cli_module)
+        fn = mod.command
         flags = getattr(mod, "FLAGS", None)
         app.command(info.command, help=mod.__doc__)(handle_errors(fn, flags=flags))
     from airis.cli import reproduce
 
-    app.command("reproduce", help=reproduce.__doc__)(handle_errors(reproduce.reproduce))
+    app.command("reproduce", help=reproduce.__doc__)(
+        handle_errors(reproduce.reproduce, flags=reproduce.FLAGS)
+    )
 
 
 _register()

@@ -115,8 +115,10 @@ def command(
     )  # type: ignore[arg-type]
     with StageProgress(f"mobile-manipulator ({controller.value})", quiet=json_) as prog:
         result = pipeline.run(options, progress=prog)
-    if not result.feasible:
-        raise InfeasibleError(f"infeasible: {result.plan.failure}", reason="velocity limits")
+    if not result.feasible:  # issue 3: --json still prints the run (feasible false, failure)
+        if json_:
+            emit_json(result.to_json())
+        raise InfeasibleError(f"infeasible: {result.plan.failure}", reason="infeasible")
     if plot_target is not None:
         result.write_plots(plot_target.path)
     if out is not None:

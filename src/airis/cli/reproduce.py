@@ -13,6 +13,9 @@ import typer
 
 from airis.cli.common import AddressOpt, ExecutorKind, ExecutorOpt, JsonOpt, WorkersOpt
 
+#: reproduce parameters whose flag is not ``--`` + the name
+FLAGS = {"trials": "--rrt-trials"}
+
 
 def _systems(text: str | None):
     from airis.errors import InputError
@@ -23,27 +26,30 @@ def _systems(text: str | None):
     names = [x.strip() for x in text.split(",") if x.strip()]
     if not names:
         raise InputError("no system given", param="systems")
-    return [get(n) for n in names]
+    chosen = []
+    for n in names:  # each system once, in the order given
+        info = get(n)
+        if info not in chosen:
+            chosen.append(info)
+    return chosen
 
 
-def _params(runs: str | None, step: float | None, rrt_trials: int | None) -> dict[str, dict]:
-    """System-specific reproduce parameters, checked before any system starts."""
-    from airis.core.checks import require_finite, require_int
+def _params(runs: str | None, step: float | None, rrt_trials: int | None, chosen) -> dict:
+    """The system-specific parameters as each system's ``reproduce.check`` takes them."""
     from airis.errors import InputError
 
     params: dict[str, dict[str, Any]] = {"placement": {}, "planning": {}}
     if runs is not None:
-        from airis.placement.scenarios import RUNS
-
-        chosen = tuple(r.strip().upper() for r in runs.split(",") if r.strip())
-        bad = [r for r in chosen if r not in RUNS] or ([] if chosen else [runs])
-        if bad:
-            raise InputError(f"unknown run(s) {bad}; choose from {', '.join(RUNS)}", param="runs")
-        params["placement"]["runs"] = chosen
+        params["placement"]["runs"] = tuple(r.strip() for r in runs.split(",") if r.strip())
     if step is not None:
-        params["placement"]["step"] = require_finite("step", step, lo=0.0, lo_open=True, hi=1.0)
+        params["placement"]["step"] = step
     if rrt_trials is not None:
-        params["planning"]["trials"] = require_int("rrt_trials", rrt_trials, lo=1, hi=100_000)
+        params["planning"]["trials"] = rrt_trials
+    names = {info.name for info in chosen}
+    for system, given in params.items():
+        if given and system not in names:
+            flags = ", ".join(FLAGS.get(k, f"--{k}") for k in given)
+            raise InputError(f"{flags} given but {system} is not among the systems to run")
     return params
 
 
@@ -105,9 +111,13 @@ def reproduce(
         return
     # every option is checked before the first system starts
     chosen = _systems(systems)
-    params = _params(runs, step, rrt_trials)
-    check_out_dir(out)
+    params = _params(runs, step, rrt_trials, chosen)
     budget = "full" if full else "quick"
+    for info in chosen:  # each system checks its own parameters (grid sizes, trials, ...)
+        mod = info.module("reproduce")
+        if hasattr(mod, "check"):
+            mod.check(budget, **params.get(info.name, {}))
+    check_out_dir(out)
     report = Report(f"airis: reproduction of the book's experiments ({budget})")
     sections: list[Section] = []
     err = Console(stderr=True)

@@ -36,6 +36,8 @@ def read_bytes(path: str | Path, *, allow_empty: bool = False) -> bytes:
     """
     path = Path(path)
     try:
+        if path.exists() and not path.is_dir() and not path.is_file():
+            raise InputError("not a regular file (a device, pipe or socket)", path)
         data = path.read_bytes()
     except FileNotFoundError:
         raise InputError("file not found", path) from None

@@ -27,7 +27,7 @@ import tempfile
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, Protocol
+from typing import Any, Literal
 
 from airis.core.report import Report
 from airis.core.results import to_jsonable, write_json
@@ -44,14 +44,6 @@ Progress = Callable[[str, int, "int | None"], None]
 
 def no_progress(stage: str, done: int, total: int | None) -> None:
     """The :data:`Progress` that reports nothing."""
-
-
-class SystemResult(Protocol):
-    """What every system's ``Result`` offers."""
-
-    def to_json(self) -> dict[str, Any]: ...
-
-    def write(self, run_dir: str | Path) -> list[Path]: ...
 
 
 @dataclass
@@ -95,9 +87,9 @@ def write_run_dir(
 ) -> list[Path]:
     """Write a run folder: ``config.json``, ``result.json`` and the artifacts.
 
-    Everything is written into a temporary sibling folder first and moved into place
-    (file by file, so an existing folder keeps other files) only when all of it
-    succeeded: a failing run leaves nothing half-written.
+    Everything is written into a hidden staging folder inside ``run_dir`` first and moved
+    into place (file by file, so an existing folder keeps other files) only when all of it
+    succeeded: a failing run leaves nothing half-written (and no ``run_dir`` it created).
 
     Args:
         run_dir: the run folder (created if missing).
@@ -110,14 +102,14 @@ def write_run_dir(
         The paths written, in ``run_dir``.
     """
     run_dir = Path(run_dir)
-    run_dir.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{run_dir.name}.", dir=run_dir.parent))
+    created = not run_dir.exists()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".airis-stage-", dir=run_dir))
     try:
         write_json(stage / "config.json", options_json(config))
         write_json(stage / "result.json", result)
         if artifacts is not None:
             artifacts(stage)
-        run_dir.mkdir(exist_ok=True)
         written = []
         for src in sorted(stage.rglob("*")):
             if src.is_file():
@@ -126,6 +118,11 @@ def write_run_dir(
                 src.replace(dst)
                 written.append(dst)
         return written
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        if created:
+            shutil.rmtree(run_dir, ignore_errors=True)
+        raise
     finally:
         shutil.rmtree(stage, ignore_errors=True)
 

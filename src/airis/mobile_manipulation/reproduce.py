@@ -11,9 +11,10 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
+from airis.core.checks import require_choice
 from airis.core.executor import Executor, InProcessExecutor
 from airis.core.report import Report
-from airis.core.system import Budget, Progress, Section, no_progress
+from airis.core.system import BUDGETS, Budget, Progress, Section, no_progress
 from airis.mobile_manipulation.loop import PlanResult
 from airis.mobile_manipulation.options import Options
 from airis.mobile_manipulation.pipeline import run
@@ -57,6 +58,7 @@ def section(
     progress: Progress | None = None,
 ) -> Section:
     """The paper-01 section of the report; the figures go into ``out``."""
+    require_choice("budget", budget, BUDGETS)
     progress = progress or no_progress
     figdir = Path(out)
     figdir.mkdir(parents=True, exist_ok=True)

@@ -14,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from airis.core.checks import require_choice
 from airis.core.executor import Executor
-from airis.core.system import Budget, Progress, Section
+from airis.core.system import BUDGETS, Budget, Progress, Section
 from airis.painting.coverage import spacing
 from airis.painting.options import Options
 from airis.painting.pipeline import run
@@ -69,6 +70,7 @@ def section(
         progress: ``progress(stage, done, total)``.
         **params: :class:`~airis.painting.options.Options` fields to override.
     """
+    require_choice("budget", budget, BUDGETS)
     opt, reduced = budget_options(budget)
     if params:
         opt = replace(opt, **params)

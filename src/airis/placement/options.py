@@ -116,7 +116,9 @@ class Options:
         require_choice("search", self.search, SEARCHES)
         require_choice("velocity_limits", self.velocity_limits, VELOCITY_LIMITS)
         require_finite("step", self.step, lo=0.0, lo_open=True, hi=MAX_STEP)
-        require_int("budget", self.budget, lo=2 * CMAES_POPSIZE, hi=MAX_BUDGET)
+        # the grid ignores the budget; CMA-ES needs at least two generations
+        lo = 2 * CMAES_POPSIZE if self.search == "cmaes" else 1
+        require_int("budget", self.budget, lo=lo, hi=MAX_BUDGET)
         require_seed(self.seed)
         for name, hi in (("speed", MAX_SPEED), ("dt", MAX_DT), ("accel", MAX_ACCEL)):
             value = getattr(self, name)

@@ -20,17 +20,18 @@ from pathlib import Path
 
 import numpy as np
 
-from airis.core.checks import require_choice
+from airis.core.checks import require_choice, require_size
 from airis.core.executor import Executor, InProcessExecutor
 from airis.core.report import Report
 from airis.core.system import BUDGETS, Budget, Progress, Section
+from airis.errors import InputError
 from airis.placement import pipeline
 from airis.placement.evaluate import PlacementProblem, evaluator_for
-from airis.placement.options import Options
+from airis.placement.options import MAX_GRID_POINTS, Options, grid_size
 from airis.placement.paper import PAPER_IMP_A, PAPER_IMP_W, PAPER_TABLE2
 from airis.placement.plot import plot_boxplot, plot_heatmap, plot_joint_trace, plot_wear_bars
 from airis.placement.scenarios import RUNS, run_trajectory
-from airis.placement.search import PlacementResult
+from airis.placement.search import PlacementResult, default_region
 
 logger = logging.getLogger(__name__)
 
@@ -74,6 +75,30 @@ def run_experiment(
     return out
 
 
+def check(
+    budget: Budget = "quick", runs: tuple[str, ...] | None = None, step: float | None = None
+) -> tuple[tuple[str, ...], float]:
+    """Check the reproduction's parameters before any work: every run, the spacing, and
+    each run's grid size (bounded before allocation). Returns (runs, spacing).
+
+    Raises:
+        InputError: an unknown run, a bad spacing or a grid too large (``param`` names it).
+    """
+    require_choice("budget", budget, BUDGETS)
+    chosen = tuple(r.upper() for r in runs) if runs is not None else RUNS
+    bad = [r for r in chosen if r not in RUNS]
+    if bad or not chosen:
+        what = f"unknown run(s) {bad}" if bad else "no run given"
+        raise InputError(f"{what}; choose from {', '.join(RUNS)}", param="runs")
+    spacing = step if step is not None else (PAPER_STEP if budget == "full" else QUICK_STEP)
+    for run in chosen:  # every run and the spacing checked before the first grid
+        options = Options(trajectory=run, step=spacing)
+        region = default_region(pipeline.problem_for(options), spacing)
+        require_size("step", grid_size(tuple(region.lo), tuple(region.hi), spacing),
+                     limit=MAX_GRID_POINTS, what="grid points (use a larger --step)")  # fmt: skip
+    return chosen, spacing
+
+
 def section(
     budget: Budget = "quick",
     executor: Executor | None = None,
@@ -97,11 +122,7 @@ def section(
         The section; ``summary[run]`` holds ``paper``, ``ours`` (the grid's JSON),
         ``cmaes``, ``grid_seconds``, ``cmaes_seconds`` (and ``mujoco_check`` for A1, B1).
     """
-    require_choice("budget", budget, BUDGETS)
-    chosen = tuple(r.upper() for r in runs) if runs is not None else RUNS
-    spacing = step if step is not None else (PAPER_STEP if budget == "full" else QUICK_STEP)
-    for run in chosen:  # every run and the spacing checked before the first grid
-        Options(trajectory=run, step=spacing)
+    chosen, spacing = check(budget, runs=runs, step=step)
     reduced = []
     if len(chosen) < len(RUNS):
         reduced.append(f"runs {', '.join(chosen)} of the paper's ten (A1 ... E2)")

@@ -17,7 +17,7 @@ from pathlib import Path
 from airis.core.checks import require_choice, require_int
 from airis.core.executor import Executor, InProcessExecutor
 from airis.core.report import Report
-from airis.core.system import BUDGETS, Progress, Section, no_progress
+from airis.core.system import BUDGETS, Budget, Progress, Section, no_progress
 from airis.errors import InfeasibleError
 from airis.planning.ompl_baseline import ompl_available
 from airis.planning.options import MAX_TRIALS, Options
@@ -45,8 +45,14 @@ LABELS = {"rrt": "RRT", "post_triangular": "post triangular only",
           "midpoint_eps10": "proposed (ε 10)"}  # fmt: skip
 
 
+def check(budget: Budget = "quick", trials: int | None = None) -> int:
+    """Check the reproduction's parameters before any work; returns the trials per map."""
+    require_choice("budget", budget, BUDGETS)
+    return PAPER_TRIALS if trials is None else require_int("trials", trials, lo=1, hi=MAX_TRIALS)
+
+
 def section(
-    budget: str = "quick",
+    budget: Budget = "quick",
     executor: Executor | None = None,
     out: Path | None = None,
     progress: Progress | None = None,
@@ -61,8 +67,7 @@ def section(
         progress: ``progress(stage, done, total)``, one stage per map.
         trials: trials per map instead of the paper's 100.
     """
-    require_choice("budget", budget, BUDGETS)
-    n = PAPER_TRIALS if trials is None else require_int("trials", trials, lo=1, hi=MAX_TRIALS)
+    n = check(budget, trials=trials)
     report = progress or no_progress
     has_ompl = ompl_available()
     ompl_trials = min(n, QUICK_OMPL_TRIALS) if budget == "quick" else n
@@ -85,7 +90,7 @@ def section(
         results[name] = run(options, progress=stage, executor=ex)
     body = Report("")
     summary = _fill(body, results, out, n, has_ompl)
-    return Section("planning", TITLE, budget, reduced=reduced if budget == "quick" else [],
+    return Section("planning", TITLE, budget, reduced=reduced,
                    body=body, summary=summary)  # fmt: skip
 
 
