@@ -60,6 +60,26 @@ def _edges() -> tuple[dict[str, set[str]], list[str]]:
                         private.append(f"{name} imports {a.name} from {base}")
             elif isinstance(node, ast.Import):
                 out |= {a.name for a in node.names if a.name in MODS and a.name != name}
+        # ``mod._private`` through a module bound by an import (``from airis.x import y``)
+        bound = {}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("airis"):
+                for a in node.names:
+                    if f"{node.module}.{a.name}" in MODS:
+                        bound[a.asname or a.name] = f"{node.module}.{a.name}"
+            elif isinstance(node, ast.Import):
+                for a in node.names:
+                    if a.asname and a.name in MODS:
+                        bound[a.asname] = a.name
+        for node in ast.walk(tree):
+            if (
+                isinstance(node, ast.Attribute)
+                and isinstance(node.value, ast.Name)
+                and node.value.id in bound
+                and node.attr.startswith("_")
+                and not node.attr.startswith("__")
+            ):
+                private.append(f"{name} uses {node.attr} of {bound[node.value.id]}")
         edges[name] = out
     return edges, private
 

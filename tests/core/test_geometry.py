@@ -138,3 +138,39 @@ def test_property_quat_matrix_round_trip(seed: int) -> None:
     back = matrix_to_quat(quat_to_matrix(q))
     assert np.all(back[:, 3] >= 0.0)
     np.testing.assert_allclose(np.abs(np.sum(back * q, axis=1)), 1.0, atol=1e-12)
+
+
+@given(
+    st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda v: np.linalg.norm(v) > 1e-3)
+)
+def test_one_matrix_path_matches_the_batch_conversion(v):
+    """The scalar path for one (3, 3) matrix gives scipy's canonical quaternion."""
+    q = np.asarray(v) / np.linalg.norm(v)
+    R = quat_to_matrix(q)
+    one = matrix_to_quat(R)
+    batch = matrix_to_quat(R[None])[0]
+    np.testing.assert_allclose(one, batch, atol=1e-12)
+    assert one[3] >= 0
+
+
+def test_rigid_transform_checks():
+    from airis.core.geometry import rigid_transform
+    from airis.errors import InputError
+
+    t = rigid_transform("mount", None)
+    np.testing.assert_array_equal(t, np.eye(4))
+    assert not t.flags.writeable
+    bad = [
+        np.eye(3),
+        np.diag([1.0, 1.0, -1.0, 1.0]),
+        np.full((4, 4), np.nan),
+        np.eye(4) * 2.0,
+        [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]],
+        "x",
+    ]
+    for value in bad:
+        with pytest.raises(InputError) as err:
+            rigid_transform("mount", value)
+        assert err.value.param == "mount"
+    with pytest.raises(InputError, match="required"):
+        rigid_transform("mount", None, none_is_identity=False)
