@@ -165,7 +165,9 @@ class PlotTarget:
 
     @property
     def single(self) -> bool:
-        return self.path.suffix.lower() == ".png"
+        from airis.core.plotting import single_figure
+
+        return single_figure(self.path)
 
     def file(self, name: str) -> Path:
         """The path of figure ``name`` (``"heatmap.png"``); the single file if one was given."""

@@ -8,6 +8,12 @@ from pathlib import Path
 from airis.core.results import atomic_write
 
 
+def single_figure(path: str | Path) -> bool:
+    """The ``--plot`` rule every system follows: a path ending in ``.png`` is the one main
+    figure; any other path is a folder for all of them."""
+    return Path(path).suffix.lower() == ".png"
+
+
 def pyplot():
     """``matplotlib.pyplot`` on the Agg backend."""
     import matplotlib

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from airis.core.plotting import single_figure
 from airis.core.results import atomic_write
 from airis.core.system import write_run_dir
 from airis.mobile_manipulation.loop import PlanResult
@@ -126,7 +127,7 @@ class Result:
 
         path = Path(path)
         sc, res = self.scenario, self.plan
-        if path.suffix.lower() == ".png":
+        if single_figure(path):
             written = [plot_run(sc, res, path, self.label)]
         else:
             path.mkdir(parents=True, exist_ok=True)

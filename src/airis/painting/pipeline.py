@@ -112,8 +112,7 @@ def run_on_mesh(
         stage_s[name] = now - tic
         tic = now
         k = STAGES.index(name) + 1
-        if k < len(STAGES):
-            report(STAGES[k], k, len(STAGES))
+        report(STAGES[k] if k < len(STAGES) else name, k, len(STAGES))
 
     report(STAGES[0], 0, len(STAGES))
     # 1. the region to paint (Sec. 6.1)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from airis.core.plotting import pyplot as _plt
-from airis.core.plotting import save_png
+from airis.core.plotting import save_png, single_figure
 
 #: the figure a ``--plot FILE.png`` writes
 MAIN_FIGURE = "partition.png"
@@ -101,6 +101,6 @@ def plot_all(res, folder: str | Path) -> list[Path]:
 def write_figures(res, path: Path) -> list[Path]:
     """All figures into folder ``path``, or the main one (:data:`MAIN_FIGURE`) when
     ``path`` ends in ``.png``."""
-    if path.suffix.lower() == ".png":
+    if single_figure(path):
         return [FIGURES[MAIN_FIGURE](res, path)]
     return plot_all(res, path)
