@@ -60,7 +60,7 @@ SYSTEMS: tuple[SystemInfo, ...] = (
     SystemInfo("service_robot", "03", "CHARMIE service robot arm and navigation"),
     SystemInfo("painting", "04", "spray painting large objects with a nine-axis UR5",
                "done", "paint", "paint"),
-    SystemInfo("slam", "05", "dual-LiDAR inertial SLAM"),
+    SystemInfo("slam", "05", "dual-LiDAR inertial SLAM", "done", "slam", "slam"),
     SystemInfo("planning", "06", "RRT with post-triangular processing and midpoint interpolation",
                "done", "rrt", "rrt"),
     SystemInfo("omni_tracks", "07", "omnidirectional tracked locomotion"),

@@ -13,12 +13,14 @@ from scipy.spatial.transform import Rotation
 __all__ = [
     "RIGID_TOL",
     "matrix_to_quat",
+    "pose_from_xyz_rpy",
     "pose_matrices",
     "quat_angle_between",
     "quat_slerp",
     "quat_to_matrix",
     "rigid_transform",
     "rotation_angle_between",
+    "rpy_matrix",
 ]
 
 #: tolerance of :func:`rigid_transform` on RᵀR = I and on the last row (0, 0, 0, 1)
@@ -225,6 +227,25 @@ def pose_matrices(positions: np.ndarray, quats: np.ndarray) -> np.ndarray:
     T[..., :3, :3] = quat_to_matrix(quats)
     T[..., :3, 3] = positions
     T[..., 3, 3] = 1.0
+    return T
+
+
+def rpy_matrix(rpy_deg) -> np.ndarray:
+    """R = Rz(yaw) · Ry(pitch) · Rx(roll) of ``(roll, pitch, yaw)`` in degrees (3, 3), the
+    convention of every airis file that gives an orientation as ``rpy_deg``."""
+    r, p, y = np.radians(np.asarray(rpy_deg, dtype=float).reshape(3))
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    return rz @ ry @ rx
+
+
+def pose_from_xyz_rpy(xyz, rpy_deg) -> np.ndarray:
+    """The 4×4 pose ``[rpy_matrix(rpy_deg) | xyz]``."""
+    T = np.eye(4)
+    T[:3, :3] = rpy_matrix(rpy_deg)
+    T[:3, 3] = np.asarray(xyz, dtype=float).reshape(3)
     return T
 
 

@@ -22,7 +22,17 @@ from airis.core.geometry import pose_matrices
 from airis.core.io import read_text
 from airis.errors import InputError
 
-__all__ = ["QUAT_NORM_TOL", "TUM_COLUMNS", "PoseTrajectory", "read_tum", "write_tum"]
+__all__ = [
+    "KITTI_COLUMNS",
+    "QUAT_NORM_TOL",
+    "TUM_COLUMNS",
+    "PoseTrajectory",
+    "read_kitti",
+    "read_tum",
+    "write_kitti",
+    "write_times",
+    "write_tum",
+]
 
 logger = logging.getLogger(__name__)
 
@@ -224,3 +234,91 @@ def write_tum(traj: PoseTrajectory, path: str | Path) -> None:
             os.unlink(tmp)
         raise
     logger.debug("wrote %d poses to %s", traj.n, path)
+
+
+# --- KITTI odometry format (appended for issue 11) -------------------------------------
+
+#: Numbers per KITTI pose line: the row-major 3x4 matrix ``[R | t]`` of ``T_world_L1``.
+KITTI_COLUMNS = 12
+
+
+def write_kitti(traj: PoseTrajectory, path: str | Path) -> Path:
+    """Write a trajectory as a KITTI odometry pose file, atomically.
+
+    One line per pose: the 12 numbers of the row-major 3x4 matrix ``[R | t]`` of
+    ``T_world_tool`` (round-trip precision). The stamps go to a separate
+    ``times.txt`` (:func:`write_times`).
+
+    Returns:
+        ``path``.
+    """
+    from airis.core.results import atomic_write
+
+    rows = traj.matrices()[:, :3, :].reshape(traj.n, KITTI_COLUMNS)
+    with atomic_write(path) as fh:
+        fh.writelines(" ".join(repr(v) for v in row) + "\n" for row in rows.tolist())
+    return Path(path)
+
+
+def write_times(traj: PoseTrajectory, path: str | Path) -> Path:
+    """Write the stamps of a trajectory as a KITTI ``times.txt`` (one per line), atomically."""
+    from airis.core.results import atomic_write
+
+    with atomic_write(path) as fh:
+        fh.writelines(f"{t!r}\n" for t in traj.t.tolist())
+    return Path(path)
+
+
+def read_kitti(
+    path: str | Path, times: str | Path | None = None, name: str | None = None
+) -> PoseTrajectory:
+    """Read a KITTI odometry pose file (and optionally its ``times.txt``).
+
+    Args:
+        path: the pose file, 12 numbers per line.
+        times: the stamps file; without it pose ``k`` gets stamp ``k`` [s].
+        name: trajectory name; defaults to the file name.
+
+    Raises:
+        InputError: malformed lines (naming the file and line), a rotation that is not
+            orthonormal, or a stamp count that differs from the pose count.
+    """
+    from airis.core.geometry import matrix_to_quat
+
+    path = Path(path)
+    text = read_text(path)
+    rows: list[list[float]] = []
+    for lineno, raw in enumerate(text.split("\n"), start=1):
+        fields = raw.split()
+        if not fields:
+            continue
+        if len(fields) != KITTI_COLUMNS:
+            raise InputError(
+                f"expected {KITTI_COLUMNS} numbers per line, got {len(fields)}", path, lineno
+            )
+        try:
+            values = [float(f) for f in fields]
+        except ValueError:
+            raise InputError("non-numeric value", path, lineno) from None
+        if not all(math.isfinite(v) for v in values):
+            raise InputError("non-finite value", path, lineno)
+        R = np.array(values).reshape(3, 4)[:, :3]
+        if np.abs(R @ R.T - np.eye(3)).max() > 1e-4 or np.linalg.det(R) < 0.0:
+            raise InputError("rotation part is not orthonormal", path, lineno)
+        rows.append(values)
+    mats = np.array(rows).reshape(-1, 3, 4)
+    if times is None:
+        t = np.arange(mats.shape[0], dtype=float)
+    else:
+        times = Path(times)
+        try:
+            t = np.array(read_text(times).split(), dtype=float)
+        except ValueError:
+            raise InputError("non-numeric stamp", times) from None
+        if t.size != mats.shape[0]:
+            raise InputError(f"{t.size} stamps for {mats.shape[0]} poses in {path.name}", times)
+        if not np.all(np.diff(t) > 0.0):
+            raise InputError("stamps are not strictly increasing", times)
+    return PoseTrajectory(
+        t, mats[:, :, 3], matrix_to_quat(mats[:, :, :3]), name=path.name if name is None else name
+    )

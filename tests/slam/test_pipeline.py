@@ -1,0 +1,82 @@
+"""``slam.pipeline.run``: every method on short simulated runs, the JSON keys, the run folder,
+and the paper's qualitative orderings on a corridor stretch (slow)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from airis.core.executor import LocalExecutor
+from airis.errors import InputError
+from airis.slam.options import METHODS, Options
+from airis.slam.pipeline import run
+
+KEYS = ("rte", "x_o", "y_o", "z_o", "ate_rmse", "ate_z_rmse", "rpe_trans_m", "rpe_rot_deg",
+        "map_completeness", "map_error_p95", "processing_s", "realtime_factor", "ms_per_scan",
+        "failed", "fail_reason")  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def short():
+    return run(Options(scene="corridor", duration=3.0, methods=METHODS))
+
+
+def test_json_document(short):
+    d = short.to_json()
+    for key in ("scene", "duration_s", "distance_m", "scans", "lidar_time_offset_s", "methods"):
+        assert key in d
+    assert d["scans"] == 30
+    assert abs(d["lidar_time_offset_s"] - 0.037) < 1e-3  # the synchronisation's estimate
+    assert set(d["methods"]) == set(METHODS)
+    for f in d["methods"].values():
+        for key in KEYS:
+            assert key in f
+        assert set(f["ms_per_scan"]) == {"median", "p95"}
+    json.dumps(d)
+
+
+def test_one_pose_per_l1_sweep(short):
+    stamps = np.array([s.stamp for s in short.log.sweeps1])
+    for est in short.estimates.values():
+        assert np.array_equal(est.stamps, stamps)
+        assert np.all(np.isfinite(est.poses))
+
+
+def test_run_folder(short, tmp_path):
+    short.write(tmp_path / "run")
+    out = tmp_path / "run"
+    lines = (out / "times.txt").read_text().split()
+    assert len(lines) == 30
+    for m in METHODS:
+        rows = [r for r in (out / f"{m}.tum").read_text().splitlines() if not r.startswith("#")]
+        assert len(rows) == 30
+        assert len((out / f"{m}.kitti").read_text().splitlines()) == 30
+        assert (out / f"{m}_map.pcd").exists()
+    assert json.loads((out / "result.json").read_text()) == json.loads(json.dumps(short.to_json()))
+
+
+def test_local_executor_gives_the_same_poses(short):
+    with LocalExecutor(2) as ex:
+        res = run(Options(scene="corridor", duration=3.0, methods="hsdlio,lidar_only"),
+                  executor=ex)  # fmt: skip
+    for m in ("hsdlio", "lidar_only"):
+        assert np.allclose(res.estimates[m].poses, short.estimates[m].poses, atol=1e-9)
+
+
+def test_unknown_scene():
+    with pytest.raises(InputError, match="nosuch"):
+        run(Options(scene="nosuch"))
+
+
+@pytest.mark.slow
+def test_corridor_stretch_orders_the_methods():
+    """30 s of the corridor (a straight and its first corner): HSDLIO tracks (ATE below
+    0.1 m), below the single-lidar ablation; the lidar-only ablation fails (LeGO-LOAM's
+    Table 1 "Fail")."""
+    res = run(Options(scene="corridor", duration=30.0, methods="hsdlio,single,lidar_only"))
+    f = res.figures
+    assert f["hsdlio"]["ate_rmse"] < 0.1
+    assert f["hsdlio"]["ate_rmse"] < f["single"]["ate_rmse"]
+    assert f["lidar_only"]["failed"] or f["lidar_only"]["ate_rmse"] > 3 * f["hsdlio"]["ate_rmse"]
