@@ -72,7 +72,9 @@ def test_points_world_are_keyframe_points_in_the_world():
 
 
 def test_voxel_filters_merge_to_centroids():
-    m = LocalMap(MapOptions(edge_voxel=0.2, plane_voxel=0.4, output_voxel=0.4))
+    m = LocalMap(
+        MapOptions(edge_voxel=0.2, plane_voxel=0.4, output_voxel=0.4, voxel_mode="centroid")
+    )
     planes = np.array([[0.05, 0.05, 0.05], [0.35, 0.15, 0.25], [0.45, 0.05, 0.05]])
     edges = np.array([[0.01, 0.01, 0.01], [0.19, 0.01, 0.01]])
     m.add_keyframe(0.0, np.eye(4), edges, planes)
@@ -148,3 +150,19 @@ def test_empty_map_and_bad_input():
     assert e.value.param == "max_keyframes"
     v = make_map_view(np.ones((2, 3)), np.zeros((3, 3)))
     assert v.edge_tree.n == 2 and v.plane_tree.n == 3
+
+
+def test_voxel_filters_keep_measured_points_by_default():
+    m = LocalMap(MapOptions(edge_voxel=0.2, plane_voxel=0.4))
+    planes = np.array([[0.05, 0.05, 0.05], [0.35, 0.15, 0.25], [0.45, 0.05, 0.05]])
+    edges = np.array([[0.01, 0.01, 0.01], [0.19, 0.01, 0.01]])
+    m.add_keyframe(0.0, np.eye(4), edges, planes)
+    view = m.build(np.eye(4))
+    # one measured point per voxel (the first), never a mean that lies on no surface
+    np.testing.assert_allclose(_sorted(view.planes_world), [[0.05, 0.05, 0.05], [0.45, 0.05, 0.05]])
+    np.testing.assert_allclose(view.edges_world, [[0.01, 0.01, 0.01]], atol=1e-7)
+
+
+def test_voxel_mode_is_checked():
+    with pytest.raises(InputError):
+        MapOptions(voxel_mode="median")

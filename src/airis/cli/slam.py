@@ -139,7 +139,7 @@ def run_cmd(
     x_imu: XImuOpt = -0.063,
     plot: PlotOpt = None,
     out: OutOpt = None,
-    executor: ExecutorOpt = ExecutorKind.inprocess,
+    executor: ExecutorOpt = ExecutorKind.local,
     workers: WorkersOpt = None,
     address: AddressOpt = None,
     json_: JsonOpt = False,

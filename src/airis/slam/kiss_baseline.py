@@ -39,6 +39,7 @@ class KissResult(NamedTuple):
     stamps: np.ndarray  # (K,) [s]
     poses: np.ndarray  # (K, 4, 4) T_world_L1 at each stamp
     ms_per_scan: list[float]  # wall time of deskew + registration per sweep [ms]
+    map_xyz: np.ndarray | None = None  # (M, 3) KISS-ICP's voxel map at the end, world frame
 
 
 def _skew_apply(w: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -169,4 +170,6 @@ def run_kiss_icp(
     if stamps.size == 1:
         poses[0] = ends[0]
     poses = np.einsum("ij,njk->nik", T0 @ np.linalg.inv(poses[0]), poses)
-    return KissResult(stamps, poses, ms)
+    local = np.asarray(odom.local_map.point_cloud(), dtype=np.float64).reshape(-1, 3)
+    world = local @ T0[:3, :3].T + T0[:3, 3]
+    return KissResult(stamps, poses, ms, world)

@@ -178,13 +178,15 @@ def run_lio(log: SensorLog, method: str, options: Options) -> Estimate:
                 al = initial_alignment(imu, min(2.0, max(imu.t[-1] - imu.t[0], 0.05)))
                 T0 = np.eye(4)
                 T0[:3, :3] = al.R_W_I @ ext.T_L1_I[:3, :3].T
-                smoother = FixedLagSmoother(ext.T_L1_I, window_s=est_opts.window_s)
+                smoother = FixedLagSmoother(ext.T_L1_I, window_s=est_opts.window_s,
+                                            map_tilt_sigma=est_opts.map_tilt_sigma)  # fmt: skip
                 n_imu_fed = int(np.searchsorted(imu.t, tref, side="right"))
                 smoother.initialize(tref, T0, bias=np.concatenate([np.zeros(3), al.bg]))
                 info["static_start"] = float(al.is_static)
             feed_imu(t_last + 0.005)
-            T_pred = smoother.predict(tref)[0] if n else smoother.latest.T_W_L1
-            T_pred_inv = _inv(T_pred)
+            T_pred_w = smoother.predict(tref)[0] if n else smoother.latest.T_W_L1
+            T_pred = _inv(smoother.map_frame) @ T_pred_w  # in the map's frame
+            T_pred_inv = _inv(T_pred_w)
 
             def rel(times: np.ndarray, _Ti=T_pred_inv, _s=smoother) -> np.ndarray:
                 return _Ti @ _s.motion(times)
@@ -217,7 +219,8 @@ def run_lio(log: SensorLog, method: str, options: Options) -> Estimate:
         edges, planes, normals = f1.edges, f1.planes, f1.plane_normals
         if d2 is not None:
             f2 = extract(s2.points, feat_opts, xyz=d2, R_up=R_up2)
-            edges = np.vstack([edges, _transform(T12, f2.edges)])
+            if est_opts.lidar2_edges:
+                edges = np.vstack([edges, _transform(T12, f2.edges)])
             planes = np.vstack([planes, _transform(T12, f2.planes)])
             normals = np.vstack([normals, f2.plane_normals @ T12[:3, :3].T])
         timer.lap("features")
@@ -237,6 +240,7 @@ def run_lio(log: SensorLog, method: str, options: Options) -> Estimate:
                 if not failed:
                     failed, reason = True, f"tracking lost at t = {tref - stamps1[0]:.1f} s"
                 T = T_pred
+        T_map = _orthonormal(T)
         timer.lap("registration")
         # 5. the smoother (and GPS)
         if cfg.use_imu and n > 0:
@@ -255,29 +259,24 @@ def run_lio(log: SensorLog, method: str, options: Options) -> Estimate:
             T = st.T_W_L1
             if gps is not None:
                 moved = gps.step(tref, st, smoother, info)
-                if moved is not None:  # now in ENU: everything so far moves with it
-                    T = smoother.latest.T_W_L1
+                if moved is not None:  # now in ENU: the trajectory so far moves with it (the
+                    T = smoother.latest.T_W_L1  # map keeps its frame; M moved)
                     poses[:n] = moved @ poses[:n]
-                    T_prev = None if T_prev is None else moved @ T_prev
-                    T_prev2 = None if T_prev2 is None else moved @ T_prev2
-                    local_map.update_poses(dict(zip(local_map.keyframe_times,
-                                                    moved @ local_map.keyframe_poses,
-                                                    strict=True)))  # fmt: skip
-                    map_clouds = [(moved @ Tk, c) for Tk, c in map_clouds]
         timer.lap("smoother")
-        # 6. keyframes
-        if n == 0 or local_map.is_keyframe(T):
-            local_map.add_keyframe(tref, T, edges, planes)
+        # 6. keyframes (in the map's frame)
+        if n == 0 or local_map.is_keyframe(T_map):
+            local_map.add_keyframe(tref, T_map, edges, planes)
             full = d1 if d2 is None else np.vstack([d1, _transform(T12, d2)])
-            map_clouds.append((T, voxel_downsample(full, MAP_VOXEL).astype(np.float32)))
+            map_clouds.append((T_map, voxel_downsample(full, MAP_VOXEL).astype(np.float32)))
             info["keyframes"] += 1
         timer.lap("map")
         T = _orthonormal(T)
         poses[n] = T
-        T_prev2, T_prev = T_prev, T
+        T_prev2, T_prev = T_prev, T_map
         ms[n] = 1e3 * (time.perf_counter() - t_scan)
     processing = time.perf_counter() - started
-    world = [_transform(Tk, c.astype(np.float64)) for Tk, c in map_clouds]
+    M = smoother.map_frame if smoother is not None else np.eye(4)  # the map into the world
+    world = [_transform(M @ Tk, c.astype(np.float64)) for Tk, c in map_clouds]
     map_xyz = voxel_downsample(np.vstack(world), MAP_VOXEL) if world else np.zeros((0, 3))
     stage_ms = {k: 1e3 * v / max(len(pairs), 1) for k, v in timer.total.items()}
     return Estimate(method=method, stamps=stamps1[[i for i, _ in pairs]], poses=poses,

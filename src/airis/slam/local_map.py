@@ -39,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from airis.core.checks import require_finite, require_int
+from airis.core.checks import require_choice, require_finite, require_int
 from airis.core.pointcloud import voxel_downsample
 
 __all__ = ["LocalMap", "MapOptions", "MapView", "make_map_view"]
@@ -60,6 +60,11 @@ class MapOptions:
         map_edge_voxel: voxel edge of the assembled map's edge points (world) [m].
         map_plane_voxel: voxel edge of the assembled map's planar points (world) [m].
         output_voxel: voxel edge of :meth:`LocalMap.points_world` (the final map) [m].
+        voxel_mode: how the keyframe and map voxel filters pick a voxel's point: ``"first"``
+            (a measured point) or ``"centroid"`` (the mean: in a voxel that holds two
+            surfaces, e.g. floor and wall, a point on neither, which tilts the planes fitted
+            there; in a corridor it biased a standstill scan's pitch by ~0.2°, i.e. the
+            accelerometer bias the smoother then infers, 0.04 m/s² along the walk).
     """
 
     keyframe_distance: float = 0.5
@@ -71,6 +76,7 @@ class MapOptions:
     map_edge_voxel: float = 0.2
     map_plane_voxel: float = 0.4
     output_voxel: float = 0.1
+    voxel_mode: str = "first"
 
     def __post_init__(self) -> None:
         for name in (
@@ -90,6 +96,7 @@ class MapOptions:
         object.__setattr__(
             self, "max_keyframes", require_int("max_keyframes", self.max_keyframes, lo=1)
         )
+        require_choice("voxel_mode", self.voxel_mode, ("first", "centroid"))
 
 
 class MapView(NamedTuple):
@@ -237,8 +244,9 @@ class LocalMap:
         if t in self._index:
             raise ValueError(f"a keyframe at t={t} already exists")
         T = _pose("T_W_L1", T_W_L1)
-        e = voxel_downsample(_points("edges_L1", edges_L1), self.options.edge_voxel)
-        p = voxel_downsample(_points("planes_L1", planes_L1), self.options.plane_voxel)
+        mode = self.options.voxel_mode
+        e = voxel_downsample(_points("edges_L1", edges_L1), self.options.edge_voxel, mode=mode)
+        p = voxel_downsample(_points("planes_L1", planes_L1), self.options.plane_voxel, mode=mode)
         self._index[t] = len(self._keyframes)
         self._keyframes.append(_Keyframe(t, T, e.astype(np.float32), p.astype(np.float32)))
 
@@ -296,8 +304,9 @@ class LocalMap:
         if self._cache is not None and key == self._cache_key:
             return self._cache
         edges, planes = self._gather(idx, keep=True)
-        e = voxel_downsample(edges, self.options.map_edge_voxel)
-        p = voxel_downsample(planes, self.options.map_plane_voxel)
+        mode = self.options.voxel_mode
+        e = voxel_downsample(edges, self.options.map_edge_voxel, mode=mode)
+        p = voxel_downsample(planes, self.options.map_plane_voxel, mode=mode)
         self._cache = make_map_view(e, p)
         self._cache_key = key
         self.rebuilds += 1

@@ -1,7 +1,8 @@
 """The methods of ``airis slam run``, by name: HSDLIO and its ablations
 (:mod:`airis.slam.lio`) and the KISS-ICP peer (:mod:`airis.slam.kiss_baseline`) on L1
 alone (``kiss_icp``) or on the fused cloud (``kiss_icp_dual``: L2 moved into L1 by Eq. 5,
-its point times shifted by its stamp's offset)."""
+its point times shifted by its stamp's offset). KISS-ICP's map is its voxel map at the end
+(points within its max range of the last pose), 0.1 m voxels."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import time
 
 import numpy as np
 
+from airis.core.pointcloud import voxel_downsample
 from airis.slam.estimate import Estimate
 from airis.slam.kiss_baseline import run_kiss_icp
 from airis.slam.lio import VARIANTS, run_lio
@@ -44,9 +46,11 @@ def _run_kiss(log: SensorLog, method: str) -> Estimate:
         sweeps.append((s1.stamp, pts, times))
     res = run_kiss_icp(sweeps, voxel_size=KISS_VOXEL)
     processing = time.perf_counter() - started
+    map_xyz = np.zeros((0, 3)) if res.map_xyz is None else voxel_downsample(res.map_xyz, 0.1)
     return Estimate(method=method, stamps=res.stamps, poses=res.poses,
                     ms_per_scan=np.asarray(res.ms_per_scan), processing_s=processing,
-                    stage_ms={"registration": float(np.mean(res.ms_per_scan))})  # fmt: skip
+                    stage_ms={"registration": float(np.mean(res.ms_per_scan))},
+                    map_xyz=map_xyz)  # fmt: skip
 
 
 def run_method(log: SensorLog, method: str, options: Options) -> Estimate:

@@ -129,7 +129,14 @@ class EstimatorOptions:
         keyframe_distance: a new keyframe after this translation [m].
         keyframe_angle: ... or this rotation [rad].
         gps_min_distance: travel before GPS fixes anchor the ENU frame [m].
-        online_extrinsic: estimate the lidar–IMU extrinsic Z_I^L1 online (Eq. 8's Z).
+        lidar2_edges: register L2's edge features too. Its range-image rows run across the
+            corridor, so its edges are the cross-sections' corners, sampled at the same few
+            sensor-relative places in every sweep; on the corridor they pulled the walk
+            back (full-lap ATE 1.33 m with them, 0.37 m without): off by default, L2 gives
+            planar features (floor, ceiling, walls).
+        map_tilt_sigma: the lidar map's roll and pitch against gravity as a smoother state
+            with this prior sigma [rad] (not in the paper; ``None``: the map's frame is the
+            smoother's world, as the first keyframe froze it).
         zero_velocity_updates: a zero-velocity factor on every scan whose IMU samples show a
             standstill (not in the paper; it makes the accelerometer bias observable while
             the rig waits, which a featureless corridor needs).
@@ -145,8 +152,9 @@ class EstimatorOptions:
     keyframe_distance: float = 0.5
     keyframe_angle: float = 0.2
     gps_min_distance: float = 10.0
-    online_extrinsic: bool = False
     zero_velocity_updates: bool = True
+    map_tilt_sigma: float | None = 0.02
+    lidar2_edges: bool = False
 
     def __post_init__(self) -> None:
         _put(self, "window_s", require_finite("window_s", self.window_s, lo=0.2, hi=600.0))
@@ -165,7 +173,10 @@ class EstimatorOptions:
             "keyframe_angle", self.keyframe_angle, lo=0.0, hi=3.2))  # fmt: skip
         _put(self, "gps_min_distance", require_finite(
             "gps_min_distance", self.gps_min_distance, lo=0.0, hi=1e5))  # fmt: skip
-        for name in ("online_extrinsic", "zero_velocity_updates"):
+        if self.map_tilt_sigma is not None:
+            _put(self, "map_tilt_sigma", require_finite(
+                "map_tilt_sigma", self.map_tilt_sigma, lo=0.0, lo_open=True, hi=1.0))  # fmt: skip
+        for name in ("zero_velocity_updates", "lidar2_edges"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"must be true or false, got {getattr(self, name)!r}",
                                  param=name)  # fmt: skip

@@ -108,7 +108,11 @@ class RegistrationOptions:
         robust_scale: Cauchy kernel scale c [m].
         rotation_tolerance_deg: convergence when the rotation step is below this [deg] ...
         translation_tolerance: ... and the translation step below this [m].
-        degeneracy_threshold: normalised eigenvalue below which a direction is degenerate.
+        degeneracy_threshold: eigenvalue below which a direction is degenerate.
+        degeneracy_per_weight: compare the eigenvalues per unit weight (the sum of the
+            robust weights), or as they are (``False``: the information in a direction,
+            ~ the number of unit-weight residual rows along it, whatever else the scan
+            holds -- many points that say nothing about a direction do not make it weaker).
         reassociate_translation: search correspondences again after this motion [m] ...
         reassociate_rotation_deg: ... or this rotation [deg] since the last search.
         residual_sigma: residual standard deviation [m] that scales ``information``.
@@ -131,6 +135,7 @@ class RegistrationOptions:
     rotation_tolerance_deg: float = 0.05
     translation_tolerance: float = 5e-4
     degeneracy_threshold: float = 0.03
+    degeneracy_per_weight: bool = True
     reassociate_translation: float = 0.01
     reassociate_rotation_deg: float = 0.1
     residual_sigma: float = 0.05
@@ -159,7 +164,7 @@ class RegistrationOptions:
         for name in ("edge_eigen_ratio", "plane_eigen_ratio"):
             v = require_finite(name, getattr(self, name), lo=1.0, hi=1e6)
             object.__setattr__(self, name, v)
-        v = require_finite("degeneracy_threshold", self.degeneracy_threshold, lo=0.0, hi=1.0)
+        v = require_finite("degeneracy_threshold", self.degeneracy_threshold, lo=0.0, hi=1e9)
         object.__setattr__(self, "degeneracy_threshold", v)
         w = require_int("workers", self.workers, lo=-1)
         if w == 0:
@@ -536,7 +541,7 @@ def register(
         gs = g * scale
         lam, V = np.linalg.eigh(Hs)
         if iterations == 1:
-            eig0 = lam / wsum
+            eig0 = lam / wsum if opts.degeneracy_per_weight else lam.copy()
             k_deg = int(np.sum(eig0 < opts.degeneracy_threshold))
         Vf, lf = V[:, k_deg:], lam[k_deg:]
         if lf.size == 0 or lam[-1] <= 0.0:

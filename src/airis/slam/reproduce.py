@@ -4,8 +4,9 @@ simulated reconstructions of the corridor, the stairs and the street (the data a
 private, ERRATA 05), with ``hsdlio`` ↔ HSDLIO, ``single`` (L1 + IMU) ↔ LIO-SAM,
 ``lidar_only`` (L1) ↔ LeGO-LOAM, and KISS-ICP (L1 and the fused cloud) as the peer.
 
-Budgets: ``full`` runs the three scenes with three seeds each and reports the medians;
-``quick`` runs one lap of the corridor with seed 0.
+Budgets: ``full`` runs the three scenes with three seeds each and all five methods and
+reports the medians; ``quick`` runs one lap of the corridor with seed 0 and the paper's three
+rows plus KISS-ICP on the fused cloud.
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ TITLE = "Paper 05: dual-lidar inertial SLAM, HSDLIO (Xiao, Yu, Liu, Qu & Ma)"
 FULL_SEEDS = (0, 1, 2)
 QUICK_SCENES = ("corridor",)
 QUICK_SEEDS = (0,)
+#: the quick budget's methods (full: all of METHODS)
+QUICK_METHODS = ("hsdlio", "single", "lidar_only", "kiss_icp_dual")
 _KEYS = ("x_o", "y_o", "z_o", "rte", "ate_rmse", "ate_z_rmse", "rpe_trans_m",
          "map_completeness", "map_error_p95", "realtime_factor")  # fmt: skip
 
@@ -77,9 +80,11 @@ def section(
     report = progress or no_progress
     ex = executor if executor is not None else InProcessExecutor()
     reduced = []
+    methods = QUICK_METHODS if budget == "quick" else METHODS
     if budget == "quick":
         reduced.append(f"scenes {', '.join(names)} only (full: corridor, stairs, street)")
         reduced.append("one seed (full: the median of three)")
+        reduced.append("KISS-ICP on the fused cloud only (full: also on L1 alone)")
     body = Report("")
     body.paragraph(
         "The paper's data are private (ERRATA 05): the three scenes are reconstructions "
@@ -98,15 +103,15 @@ def section(
                 if st == "methods":
                     report(f"{_n} seed {seeds[_k]}", done, total)
 
-            res = run(Options(scene=name, seed=seed, methods=METHODS), progress=stage,
+            res = run(Options(scene=name, seed=seed, methods=methods), progress=stage,
                       executor=ex)  # fmt: skip
             runs.append(res)
         med = {m: {key: _median([r.figures[m].get(key) for r in runs]) for key in _KEYS}
-               for m in METHODS}  # fmt: skip
-        fails = {m: sum(bool(r.figures[m]["failed"]) for r in runs) for m in METHODS}
+               for m in methods}  # fmt: skip
+        fails = {m: sum(bool(r.figures[m]["failed"]) for r in runs) for m in methods}
         rows = []
         paper = PAPER_TABLES[name]
-        for m in METHODS:
+        for m in methods:
             role = PAPER_ROLE.get(m)
             p = paper.get(role) if role else None
             f = med[m]

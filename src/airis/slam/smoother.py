@@ -144,6 +144,12 @@ class FixedLagSmoother:
         extra_updates: additional iSAM2 iterations per scan (an empty ``update()``).
         compute_covariance: compute the marginal position covariance at every scan (~0.3 ms).
         reset_sigma_scale: factor on the prior sigmas when re-initializing after a failure.
+        map_tilt_sigma: estimate the lidar map's frame as a state ``M = T_W_map`` whose roll
+            and pitch are free with this prior sigma [rad] (``None``: the map is the world).
+            A map frozen at the first keyframe carries the initial alignment's tilt (an
+            accelerometer bias read as gravity, bias / g ≈ 0.3° for 0.05 m/s²); held to
+            that map, the smoother has to explain the IMU with a bias that changes with
+            the heading. With M the tilt becomes observable once the walk turns.
 
     Example:
         >>> import numpy as np
@@ -166,6 +172,7 @@ class FixedLagSmoother:
         extra_updates: int = 1,
         compute_covariance: bool = True,
         reset_sigma_scale: float = 10.0,
+        map_tilt_sigma: float | None = None,
     ):
         import gtsam
 
@@ -190,6 +197,10 @@ class FixedLagSmoother:
         self._pending_gps: list[tuple[float, np.ndarray, np.ndarray]] = []
         self._prior_sigmas = PriorSigmas()
         self._smoother = None
+        #: with ``map_tilt_sigma``: the map's frame as a state M = T_W_map, free in roll and
+        #: pitch (prior sigma map_tilt_sigma [rad]), pinned in yaw and translation
+        self.map_tilt_sigma = None if map_tilt_sigma is None else float(map_tilt_sigma)
+        self._M = np.eye(4)
 
     # -- set-up ---------------------------------------------------------------------------
     def _new_smoother(self):
@@ -286,7 +297,15 @@ class FixedLagSmoother:
         values.insert(X(k), pose)
         values.insert(V(k), v_I)
         values.insert(B(k), bias_c)
-        self._smoother.update(graph, values, {X(k): t, V(k): t, B(k): t})
+        stamps = {X(k): t, V(k): t, B(k): t}
+        if self.map_tilt_sigma is not None:
+            Mk = self._map_key()
+            m_sig = np.array([self.map_tilt_sigma] * 2 + [1e-6] * 4)
+            graph.add(gtsam.PriorFactorPose3(Mk, gtsam.Pose3(self._M),
+                                             gtsam.noiseModel.Diagonal.Sigmas(m_sig)))  # fmt: skip
+            values.insert(Mk, gtsam.Pose3(self._M))
+            stamps[Mk] = t
+        self._smoother.update(graph, values, stamps)
         self._key_times = [(k, float(t))]
         self._pending_gps = []
         self._state = ImuState(
@@ -295,6 +314,15 @@ class FixedLagSmoother:
         self._imu.trim(t)
         cov = np.diag([sig.trans**2] * 3)
         self._last = EstimatedState(float(t), T_W_L1.copy(), v_L1, b, cov, False, T_W_I, v_I)
+
+    def _map_key(self):
+        return self._gtsam.symbol("m", 0)
+
+    @property
+    def map_frame(self) -> np.ndarray:
+        """``T_W_map`` (4, 4): the map's frame in the smoother's world (identity without
+        ``map_tilt_sigma``)."""
+        return self._M.copy()
 
     def transform_world(
         self, T_new_old: np.ndarray, prior_sigmas: PriorSigmas | None = None
@@ -307,6 +335,7 @@ class FixedLagSmoother:
         self._require_init()
         T = np.asarray(T_new_old, dtype=float)
         last = self._last
+        self._M = T @ self._M
         self.initialize(
             last.t,
             T @ last.T_W_L1,
@@ -399,7 +428,8 @@ class FixedLagSmoother:
 
         Args:
             t: scan time [s], after the newest state.
-            T_W_L1_meas: registered L1 pose (4, 4).
+            T_W_L1_meas: registered L1 pose (4, 4) (in the map's frame with
+                ``map_tilt_sigma``: a ``BetweenFactorPose3`` from the map-frame state M).
             sigma: (6,) sigmas ``[rot (rad) x3, trans (m) x3]`` in L1's body tangent, or
             information: a (6, 6) information matrix in the same tangent (one of the two).
             zero_velocity: the rig stands still (a zero-velocity update): the IMU's velocity
@@ -426,10 +456,19 @@ class FixedLagSmoother:
         kp, k = self._k, self._k + 1
         bias_c = gtsam.imuBias.ConstantBias(s.ba, s.bg)
         nav = pim.predict(gtsam.NavState(gtsam.Rot3(s.R), s.p, s.v), bias_c)
-        T_W_I_meas = T_meas @ self.T_L1_I
         graph = gtsam.NonlinearFactorGraph()
         graph.add(gtsam.CombinedImuFactor(X(kp), V(kp), X(k), V(k), B(kp), B(k), pim))
-        graph.add(gtsam.PriorFactorPose3(X(k), gtsam.Pose3(T_W_I_meas), noise))
+        stamps = {X(k): t, V(k): t, B(k): t}
+        if self.map_tilt_sigma is None:
+            T_W_I_meas = T_meas @ self.T_L1_I
+            graph.add(gtsam.PriorFactorPose3(X(k), gtsam.Pose3(T_W_I_meas), noise))
+        else:  # the registration is in the map's frame: M⁻¹ X = T_map_I
+            Mk = self._map_key()
+            graph.add(gtsam.BetweenFactorPose3(Mk, X(k), gtsam.Pose3(T_meas @ self.T_L1_I),
+                                               noise))  # fmt: skip
+            stamps[Mk] = t
+            T_meas = self._M @ T_meas  # into the world
+            T_W_I_meas = T_meas @ self.T_L1_I
         self._add_gps_factors(graph, t, k, nav)
         if zero_velocity is not None:
             graph.add(
@@ -442,10 +481,12 @@ class FixedLagSmoother:
         values.insert(V(k), nav.velocity())
         values.insert(B(k), bias_c)
         try:
-            self._smoother.update(graph, values, {X(k): t, V(k): t, B(k): t})
+            self._smoother.update(graph, values, stamps)
             for _ in range(self.extra_updates):
                 self._smoother.update()
             est = self._smoother.calculateEstimate()
+            if self.map_tilt_sigma is not None:
+                self._M = est.atPose3(self._map_key()).matrix()
             pose = est.atPose3(X(k))
             v_I = np.asarray(est.atVector(V(k)), dtype=float)
             bc = est.atConstantBias(B(k))
