@@ -2,8 +2,8 @@
 and the simulator's, as ratios measured in one run.
 
 For each scene (default: the three shipped ones, each in full):
-    * the simulator: seconds of data per second of wall time (goal: >= 5x real time) and
-      rays per second;
+    * the simulator: seconds of data per second of wall time in one process and on two
+      local worker processes (goal: >= 5x real time) and rays per second;
     * ``hsdlio``: realtime factor (duration / processing, goal >= 1.0 on 2 cores), median
       and p95 ms per scan, and the mean ms per scan of each stage (predict, deskew,
       features, registration, smoother, map);
@@ -26,6 +26,7 @@ import json
 import sys
 import time
 
+from airis.core.executor import LocalExecutor
 from airis.slam.options import SCENES, Options, SimOptions
 from airis.slam.pipeline import run
 from airis.slam.simulate import simulate_log
@@ -38,6 +39,11 @@ def bench_scene(scene: str, duration: float | None, seed: int) -> dict:
     t0 = time.perf_counter()
     log, timing = simulate_log(SimOptions(scene=scene, seed=seed, duration=duration))
     sim_wall = time.perf_counter() - t0
+    with LocalExecutor(2) as ex:  # the same sweeps on two worker processes
+        t1 = time.perf_counter()
+        _, timing2 = simulate_log(SimOptions(scene=scene, seed=seed, duration=duration),
+                                  executor=ex)  # fmt: skip
+        sim2_wall = time.perf_counter() - t1
     opts = Options(scene=scene, seed=seed, duration=duration, methods="hsdlio,kiss_icp_dual")
     res = run(opts, log=log)
     h = res.figures["hsdlio"]
@@ -48,7 +54,9 @@ def bench_scene(scene: str, duration: float | None, seed: int) -> dict:
         "duration_s": log.duration + 0.1,
         "scans": len(log.sweeps1),
         "simulator": {"realtime_factor": timing["realtime_factor"],
-                      "rays_per_s": timing["rays_per_s"], "wall_s": sim_wall},
+                      "rays_per_s": timing["rays_per_s"], "wall_s": sim_wall,
+                      "realtime_factor_2_workers": timing2["realtime_factor"],
+                      "wall_s_2_workers": sim2_wall},
         "hsdlio": {"realtime_factor": h["realtime_factor"], "ms_per_scan": h["ms_per_scan"],
                    "stage_ms": h["stage_ms"], "ate_rmse": h["ate_rmse"], "rte": h["rte"]},
         "kiss_icp_dual": {"realtime_factor": k["realtime_factor"],
@@ -72,7 +80,8 @@ def main(argv: list[str] | None = None) -> int:
         h, k, s = r["hsdlio"], r["kiss_icp_dual"], r["simulator"]
         stages = ", ".join(f"{n} {v:.1f}" for n, v in h["stage_ms"].items())
         print(f"{scene}: {r['scans']} scans ({r['duration_s']:.0f} s)\n"
-              f"  simulator {s['realtime_factor']:.1f}x real time (goal >= 5), "
+              f"  simulator {s['realtime_factor']:.1f}x real time in one process, "
+              f"{s['realtime_factor_2_workers']:.1f}x on 2 workers (goal >= 5), "
               f"{s['rays_per_s'] / 1e6:.2f} Mrays/s\n"
               f"  hsdlio {h['realtime_factor']:.2f}x real time (goal >= 1), "
               f"{h['ms_per_scan']['median']:.1f} ms/scan median, "

@@ -86,3 +86,16 @@ def test_run_folder(tmp_path):
     for key in ("duration_s", "distance_m", "scans", "imu_samples", "gps_fixes", "rays_per_s",
                 "realtime_factor"):  # fmt: skip
         assert key in d
+
+
+def test_workers_give_the_same_log():
+    from airis.core.executor import LocalExecutor
+
+    o = SimOptions(scene="corridor", duration=0.6, seed=2)
+    a, _ = simulate_log(o)
+    with LocalExecutor(2) as ex:
+        b, _ = simulate_log(o, executor=ex)
+    for sa, sb in zip(a.sweeps1 + a.sweeps2, b.sweeps1 + b.sweeps2, strict=True):
+        assert sa.stamp == sb.stamp and sa.arrival == sb.arrival
+        assert np.array_equal(sa.points, sb.points)
+    assert np.array_equal(a.imu.acc, b.imu.acc)

@@ -72,6 +72,9 @@ def simulate_cmd(
         typer.Option(help="simulate this rig (extrinsics YAML) instead of the paper's"),
     ] = None,
     out: OutOpt = None,
+    executor: ExecutorOpt = ExecutorKind.local,
+    workers: WorkersOpt = None,
+    address: AddressOpt = None,
     json_: JsonOpt = False,
 ) -> None:
     """Simulate the rig through a scene: DIR/bag (rosbag2 MCAP), DIR/groundtruth.tum,
@@ -79,7 +82,7 @@ def simulate_cmd(
     from rich.console import Console
     from rich.table import Table
 
-    from airis.cli.common import check_out_dir, emit_json
+    from airis.cli.common import check_out_dir, emit_json, executor_for
     from airis.cli.progress import StageProgress
     from airis.slam.options import SimOptions
     from airis.slam.simulate import simulate
@@ -88,8 +91,11 @@ def simulate_cmd(
                          pcd_every=pcd_every,
                          extrinsics=None if extrinsics is None else str(extrinsics))  # fmt: skip
     check_out_dir(out)
-    with StageProgress("slam simulate", quiet=json_) as prog:
-        res = simulate(options, progress=prog)
+    with (
+        executor_for(executor, workers, address) as ex,
+        StageProgress("slam simulate", quiet=json_) as prog,
+    ):
+        res = simulate(options, progress=prog, executor=ex)
     if out is not None:
         res.write(out)
     d = res.to_json()

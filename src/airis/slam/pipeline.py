@@ -5,8 +5,9 @@ A run reads a bag or simulates a scene (:mod:`airis.slam.simulate`), runs each m
 the same sweeps (:mod:`airis.slam.methods`: HSDLIO, its single-lidar and lidar-only
 ablations, KISS-ICP on L1 and on the fused cloud) and measures each against the ground
 truth (:mod:`airis.slam.metrics`). The methods are independent: they go through the
-executor (one method per task): local workers get the log itself, Ray workers rebuild it
-from its seeded source or the bag's path (once per worker, :func:`worker_cache`).
+executor (one method per task): in this process they share the log; worker processes
+(local or Ray) rebuild it from its seeded source or the bag's path, once per worker and log
+(sending a gigabyte of sweeps to each task would cost more, in time and memory).
 
 Example:
     >>> from airis.slam.options import Options
@@ -21,7 +22,7 @@ import logging
 from dataclasses import dataclass
 from functools import partial
 
-from airis.core.executor import Executor, InProcessExecutor, RayExecutor, worker_cache
+from airis.core.executor import Executor, InProcessExecutor
 from airis.core.system import Progress, no_progress
 from airis.core.trajectory import read_tum
 from airis.errors import InfeasibleError, InputError
@@ -58,13 +59,13 @@ class LogSource:
                        groundtruth=options.groundtruth, duration=options.duration)  # fmt: skip
         return cls(sim=options.simulation, groundtruth=options.groundtruth)
 
-    def load(self, progress: Progress | None = None) -> SensorLog:
+    def load(self, progress: Progress | None = None, executor: Executor | None = None) -> SensorLog:
         if self.sim is not None:
             if self.groundtruth is not None:
                 read_tum(self.groundtruth)  # a bad file is reported as such first
                 raise InputError("a simulated scene has its own ground truth; --groundtruth "
                                  "is for --bag", param="groundtruth")  # fmt: skip
-            return simulate_log(self.sim, progress)[0]
+            return simulate_log(self.sim, progress, executor=executor)[0]
         return read_log(self.bag, extrinsics=self.extrinsics, topics=self.topics,
                         groundtruth=self.groundtruth, duration=self.duration)  # fmt: skip
 
@@ -74,9 +75,21 @@ def load_log(options: Options, progress: Progress | None = None) -> SensorLog:
     return LogSource.of(options).load(progress)
 
 
+#: a worker's last log (one entry: a reproduction runs many scenes and seeds one after the
+#: other, and each log holds about a gigabyte of sweeps)
+_LAST: list[tuple[LogSource, SensorLog]] = []
+
+
+def _worker_log(source: LogSource) -> SensorLog:
+    if not _LAST or _LAST[0][0] != source:
+        _LAST.clear()
+        _LAST.append((source, source.load()))
+    return _LAST[0][1]
+
+
 def _task(source: LogSource, options: Options, log: SensorLog | None, method: str) -> Estimate:
     if log is None:
-        log = worker_cache(("slam-log", source), source.load)
+        log = _worker_log(source)
     return run_method(log, method, options)
 
 
@@ -101,16 +114,16 @@ def run(
     """
     report = progress or no_progress
     source = LogSource.of(options)
+    ex = executor if executor is not None else InProcessExecutor()
     if log is None:
         if options.bag is not None:
             report("bag", 0, 1)
-        log = source.load(report)
+        log = source.load(report, ex)
     pairs, offset = synchronize([s.stamp for s in log.sweeps1],
                                 [s.stamp for s in log.sweeps2] or [float("inf")])  # fmt: skip
     if not log.sweeps2:
         offset = float("nan")
-    ex = executor if executor is not None else InProcessExecutor()
-    local = not isinstance(ex, RayExecutor)
+    local = isinstance(ex, InProcessExecutor)
     report("methods", 0, len(options.methods))
     estimates = ex.map(
         partial(_task, source, options, log if local else None),

@@ -5,8 +5,9 @@ Eq. 7 (:mod:`airis.core.imu`) and a 5 Hz GPS (:mod:`airis.core.gnss`).
 
 L2 is mounted by Eq. 5-6 (θ = −77.94° about y, H = (−0.177, 0, −0.213) m), its sweeps
 stamped :attr:`SimOptions.lidar2_delay` (37 ms) after L1's; every sweep's message arrives
-5-40 ms after the sweep ends, so the bag's arrival order mixes the two lidars (the
-synchronisation of Sec. 3.3.2 must not depend on it). The paper's data are private
+5-40 ms after the sweep ends (the bag's log time; the synchronisation of Sec. 3.3.2 uses
+the stamps only). Each sweep has its own seeded generator, so the sweeps can be ray cast
+on any executor with the same result. The paper's data are private
 (ERRATA 05): every experiment runs on these scenes.
 """
 
@@ -14,11 +15,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from airis.core.executor import Executor, InProcessExecutor, worker_cache
 from airis.core.gnss import GnssModel, simulate_gnss
 from airis.core.imu import ImuModel, simulate_imu
 from airis.core.lidar import LidarModel, Sweep, simulate_sweep
@@ -46,10 +49,49 @@ def _sweep_stamps(t0: float, t1: float, period: float, delay: float) -> np.ndarr
     return t0 + delay + period * np.arange(max(n, 0))
 
 
+@dataclass(frozen=True)
+class _Context:
+    """What every sweep of one simulation needs (built once per process)."""
+
+    scene: Scene
+    spline: PoseSpline
+    caster: RayCaster
+    ext: Extrinsics
+    lidar: LidarModel
+
+
+def _build_context(options: SimOptions, scene: Scene | None = None) -> _Context:
+    sc = scene if scene is not None else load_scene(options.scene)
+    if options.extrinsics is not None:
+        ext = replace(read_extrinsics(options.extrinsics), origin_lla=sc.origin_lla)
+    else:
+        ext = Extrinsics.paper(options.x_imu, origin_lla=sc.origin_lla)
+    return _Context(sc, PoseSpline(sc.trajectory), RayCaster(sc), ext, LidarModel())
+
+
+def _context(options: SimOptions) -> _Context:
+    return worker_cache(("slam-simulation", options), lambda: _build_context(options))
+
+
+def _sweep(options: SimOptions, item: tuple[int, float, int]) -> Sweep:
+    """:func:`_sweep_local` in a worker, with the worker's cached context."""
+    return _sweep_local(_context(options), options, item)
+
+
 def simulate_log(
-    options: SimOptions, progress: Progress | None = None, scene: Scene | None = None
+    options: SimOptions,
+    progress: Progress | None = None,
+    scene: Scene | None = None,
+    executor: Executor | None = None,
 ) -> tuple[SensorLog, dict[str, float]]:
     """Simulate one run; returns the log and the simulator's timing figures.
+
+    Args:
+        options: the simulation's options.
+        progress: ``progress(stage, done, total)``; stages ``scene``, ``lidar``, ``imu``.
+        scene: an already loaded scene instead of ``options.scene`` (in this process).
+        executor: where the sweeps are ray cast (default: in this process); the log is
+            the same for every executor.
 
     Raises:
         InputError: an unknown scene, a malformed scene file, a trajectory through a solid,
@@ -57,52 +99,33 @@ def simulate_log(
     """
     report = progress or no_progress
     report("scene", 0, 1)
-    sc = scene if scene is not None else load_scene(options.scene)
-    traj = sc.trajectory
-    spline = PoseSpline(traj)
+    ctx = _build_context(options, scene) if scene is not None else _context(options)
+    sc, spline, ext, lidar = ctx.scene, ctx.spline, ctx.ext, ctx.lidar
     t0, t_end = float(spline.t0), float(spline.t1)
     if options.duration is not None:
         t_end = min(t_end, t0 + options.duration)
-    lidar = LidarModel()
     period = 1.0 / lidar.rate_hz
-    if options.extrinsics is not None:
-        ext = read_extrinsics(options.extrinsics)
-        ext = replace(ext, origin_lla=sc.origin_lla)
-    else:
-        ext = Extrinsics.paper(options.x_imu, origin_lla=sc.origin_lla)
     stamps1 = _sweep_stamps(t0, t_end, period, 0.0)
     stamps2 = (_sweep_stamps(t0, t_end, period, options.lidar2_delay)
                if ext.T_L1_L2 is not None else np.zeros(0))  # fmt: skip
     if len(stamps1) < 2:
         raise InputError(f"too short for two lidar sweeps ({t_end - t0:.3f} s)", param="duration")
     rng = np.random.default_rng(options.seed)
-    rng_lidar, rng_imu, rng_gps, rng_arrival = rng.spawn(4)
-    caster = RayCaster(sc)
-    T12 = ext.T_L1_L2
-
-    def pose1(times: np.ndarray) -> np.ndarray:
-        return spline.matrices(times)
-
-    n_total = len(stamps1) + len(stamps2)
+    _rng_lidar, rng_imu, rng_gps, rng_arrival = rng.spawn(4)
+    items = [(k, float(s), 1) for k, s in enumerate(stamps1)]
+    items += [(k, float(s), 2) for k, s in enumerate(stamps2)]
+    n_total = len(items)
     report("lidar", 0, n_total)
     started = time.perf_counter()
-    sweeps1: list[Sweep] = []
-    sweeps2: list[Sweep] = []
-    rays = 0
-    order = sorted([(s, 1) for s in stamps1] + [(s, 2) for s in stamps2])
-    topics = ext.topics
-    for i, (stamp, which) in enumerate(order):
-        if which == 1:
-            sw = simulate_sweep(caster, pose1, float(stamp), lidar, rng_lidar, topics.lidar1,
-                                noise=options.noise)  # fmt: skip
-            sweeps1.append(sw)
-        else:
-            sw = simulate_sweep(caster, pose1, float(stamp), lidar, rng_lidar, topics.lidar2,
-                                T_body_lidar=T12, noise=options.noise)  # fmt: skip
-            sweeps2.append(sw)
-        rays += lidar.rings * lidar.columns
-        if i % 10 == 9 or i == n_total - 1:
-            report("lidar", i + 1, n_total)
+    if scene is not None or executor is None:
+        ex: Executor = InProcessExecutor()
+        job = partial(_sweep_local, ctx, options)
+    else:
+        ex, job = executor, partial(_sweep, options)
+    sweeps = ex.map(job, items, on_progress=lambda done, total: report("lidar", done, total))
+    sweeps1 = sweeps[: len(stamps1)]
+    sweeps2 = sweeps[len(stamps1) :]
+    rays = n_total * lidar.rings * lidar.columns
     lidar_s = time.perf_counter() - started
 
     # message arrival: 5-40 ms after the end of the sweep (the bag's order)
@@ -132,6 +155,17 @@ def simulate_log(
               "realtime_factor": sim_duration / elapsed if elapsed > 0 else 0.0,
               "simulate_s": elapsed}  # fmt: skip
     return log, timing
+
+
+def _sweep_local(ctx: _Context, options: SimOptions, item: tuple[int, float, int]) -> Sweep:
+    """Sweep ``k`` of lidar ``which`` (1, 2) at ``stamp``; its own seeded generator, so the
+    result does not depend on where or in which order the sweeps run."""
+    k, stamp, which = item
+    rng = np.random.default_rng([options.seed, which, k])
+    topic = ctx.ext.topics.lidar1 if which == 1 else ctx.ext.topics.lidar2
+    body = None if which == 1 else ctx.ext.T_L1_L2
+    return simulate_sweep(ctx.caster, ctx.spline.matrices, float(stamp), ctx.lidar, rng, topic,
+                          T_body_lidar=body, noise=options.noise)  # fmt: skip
 
 
 @dataclass
@@ -190,7 +224,9 @@ class SimResult:
                              artifacts=artifacts)  # fmt: skip
 
 
-def simulate(options: SimOptions, progress: Progress | None = None) -> SimResult:
+def simulate(
+    options: SimOptions, progress: Progress | None = None, executor: Executor | None = None
+) -> SimResult:
     """``airis slam simulate``: one simulated run of the rig through a scene."""
-    log, timing = simulate_log(options, progress)
+    log, timing = simulate_log(options, progress, executor=executor)
     return SimResult(options, log, timing)
