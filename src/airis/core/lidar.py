@@ -36,6 +36,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from airis.core.checks import require_finite, require_int
+from airis.core.pointcloud import POINT_DTYPE
 from airis.errors import InputError
 
 __all__ = [
@@ -49,18 +50,6 @@ __all__ = [
     "simulate_sweep",
 ]
 
-#: point record of every sweep and point cloud (x y z [m] in the sensor frame, intensity,
-#: ring index, time [s] after the sweep's stamp)
-POINT_DTYPE = np.dtype(
-    [
-        ("x", "<f4"),
-        ("y", "<f4"),
-        ("z", "<f4"),
-        ("intensity", "<f4"),
-        ("ring", "<u2"),
-        ("time", "<f4"),
-    ]
-)
 
 #: VLP-16 ring elevations, ring k at −15 + 2k degrees (ERRATA 05)
 VLP16_ELEVATIONS_DEG: tuple[float, ...] = tuple(-15.0 + 2.0 * k for k in range(16))
