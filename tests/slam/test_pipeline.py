@@ -71,15 +71,15 @@ def test_unknown_scene():
 
 
 @pytest.mark.slow
-def test_corridor_stretch_orders_the_methods():
-    """30 s of the corridor (a straight and its first corner): HSDLIO below the single-lidar
-    ablation in ATE, the lidar-only ablation fails (LeGO-LOAM's Table 1 "Fail"). The bound
-    on HSDLIO's ATE (0.5 m; measured 0.29 m) guards against regressions: the issue's 0.10 m
-    is not reached yet (issue 11's closing note)."""
-    res = run(Options(scene="corridor", duration=30.0, methods="hsdlio,single,lidar_only"))
+def test_stairs_order_the_methods_as_the_paper():
+    """40 s of the stairs (two flights up): HSDLIO keeps the height, the single-lidar ablation
+    (LIO-SAM's role) loses it (Table 2, Fig. 13), the lidar-only one (LeGO-LOAM's) fails or
+    drifts. Bounds with a margin over the measured values (ATE 0.04-0.08 m against
+    0.5-0.9 m), which depend on the noise draw."""
+    res = run(Options(scene="stairs", duration=40.0, methods="hsdlio,single,lidar_only"))
     f = res.figures
-    assert f["hsdlio"]["ate_rmse"] < 0.5
-    assert f["hsdlio"]["ate_rmse"] < f["single"]["ate_rmse"]
+    assert f["hsdlio"]["ate_rmse"] < 0.2
+    assert f["single"]["ate_z_rmse"] > 3 * f["hsdlio"]["ate_z_rmse"]
     assert f["lidar_only"]["failed"] or f["lidar_only"]["ate_rmse"] > 3 * f["hsdlio"]["ate_rmse"]
 
 
