@@ -103,8 +103,6 @@ class RegistrationOptions:
             spread only by the range noise, are not a plane.
         max_normal_angle_deg: largest angle between a map plane and the scan's own surface
             normal at the point (with ``plane_normals``).
-        max_plane_residual: a planar point farther than this from its fitted plane at the
-            current pose is no correspondence [m] (``None``: no gate).
         robust_scale: Cauchy kernel scale c [m].
         rotation_tolerance_deg: convergence when the rotation step is below this [deg] ...
         translation_tolerance: ... and the translation step below this [m].
@@ -130,7 +128,6 @@ class RegistrationOptions:
     plane_eigen_ratio: float = 3.0
     plane_min_extent: float = 0.05
     max_normal_angle_deg: float = 30.0
-    max_plane_residual: float | None = None
     robust_scale: float = 0.1
     rotation_tolerance_deg: float = 0.05
     translation_tolerance: float = 5e-4
@@ -358,8 +355,6 @@ class _Fits:
         #: accepted angle to the map plane's normal
         self.scan_normals: np.ndarray | None = None
         self.min_cos = 0.0
-        #: planes only: the largest |residual| of a correspondence (None: no gate)
-        self.max_residual: float | None = None
 
     def update(self, T: np.ndarray, opts: RegistrationOptions) -> np.ndarray:
         """Search the neighbours at pose T, refit the changed sets; the matched point rows."""
@@ -383,11 +378,7 @@ class _Fits:
             self.normals[changed] = normals
             self.offsets[changed] = offsets
         self.idx = idx
-        ok = self.ok
-        if self.max_residual is not None:  # gate: a point far off its fitted plane is none
-            r = np.einsum("ij,ij->i", p_w, self.normals[:, 0]) + self.offsets[:, 0]
-            ok = ok & (np.abs(r) <= self.max_residual)
-        return np.flatnonzero(ok)
+        return np.flatnonzero(self.ok)
 
 
 def _associate(T: np.ndarray, planes: _Fits, edges: _Fits, opts: RegistrationOptions) -> _Rows:
@@ -508,7 +499,6 @@ def register(
     re_rot = np.deg2rad(opts.reassociate_rotation_deg)
 
     fit_planes, fit_edges = _fits(edges, planes, map_view, opts)
-    fit_planes.max_residual = opts.max_plane_residual
     if plane_normals is not None:
         pn = np.asarray(plane_normals, dtype=float).reshape(-1, 3)
         if len(pn) != len(planes):
