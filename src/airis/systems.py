@@ -10,7 +10,7 @@ Example:
     >>> get("planning").command
     'rrt'
     >>> [s.name for s in registered()][:2]
-    ['mobile_manipulation', 'painting']
+    ['mobile_manipulation', 'inspection']
 """
 
 from __future__ import annotations
@@ -56,7 +56,8 @@ SYSTEMS: tuple[SystemInfo, ...] = (
     SystemInfo("mobile_manipulation", "01",
                "mobile-manipulator planning with manipulability maximization",
                "done", "mobile-manipulator", "mobile_manipulator"),
-    SystemInfo("inspection", "02", "wind-turbine blade inspection path planning"),
+    SystemInfo("inspection", "02", "wind-turbine blade inspection with a mobile manipulator",
+               "done", "inspection", "inspection"),
     SystemInfo("service_robot", "03", "CHARMIE service robot arm and navigation"),
     SystemInfo("painting", "04", "spray painting large objects with a nine-axis UR5",
                "done", "paint", "paint"),

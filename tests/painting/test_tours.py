@@ -1,4 +1,5 @@
-"""Spray-order solvers of paper 04 (Wang et al., Sec. 5.2): the tours package."""
+"""Spray-order solvers of paper 04 (Wang et al., Sec. 5.2): the tours package (paper 04's GA
+and OR-Tools, the registry; the shared parts are tested in tests/core/test_tours*.py)."""
 
 from __future__ import annotations
 
@@ -6,9 +7,9 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
+import airis.core.tours as core_tours
+import airis.painting.tours as painting_tours
 from airis.errors import InputError
 from airis.painting.tours import (
     SOLVERS,
@@ -130,32 +131,6 @@ def test_paper_options():
     assert not o.local_search and o.init == "random"
 
 
-def test_nearest_neighbour_from_start():
-    pts = np.array([[5.0, 0.0], [1.0, 0.0], [3.0, 0.0]])
-    assert nearest_neighbour(pts, start=(0.0, 0.0)).tolist() == [1, 2, 0]
-    assert nearest_neighbour(pts).tolist() == [0, 2, 1]
-
-
-@settings(max_examples=40, deadline=None)
-@given(
-    seed=st.integers(0, 2**32 - 1),
-    n=st.integers(1, 40),
-    closed=st.booleans(),
-    with_start=st.booleans(),
-    or_opt=st.booleans(),
-    neighbours=st.sampled_from([None, 3, 8]),
-)
-def test_two_opt_never_lengthens(seed, n, closed, with_start, or_opt, neighbours):
-    rng = np.random.default_rng(seed)
-    pts = rng.uniform(0, 1000, (n, 2))
-    start = rng.uniform(0, 1000, 2) if with_start else None
-    order = rng.permutation(n)
-    new = two_opt(pts, order, start=start, closed=closed, or_opt=or_opt, neighbours=neighbours)
-    assert is_permutation(new, n)
-    before = tour_length(pts, order, closed, start)
-    assert tour_length(pts, new, closed, start) <= before + 1e-9 * max(before, 1.0)
-
-
 @pytest.mark.parametrize("name", SOLVERS)
 def test_every_family_behind_one_protocol(name):
     pts = np.random.default_rng(5).uniform(0, 1000, (40, 2))
@@ -173,3 +148,12 @@ def test_every_family_behind_one_protocol(name):
         assert tour.order.tolist() == direct[name]().order.tolist()
     with pytest.raises(InputError):
         make_solver("lkh")
+
+
+def test_shared_parts_are_core_reexports():
+    # one implementation: painting's names of the shared parts are airis.core.tours' objects
+    for name in ("Tour", "TourSolver", "TwoOptSolver", "distance_matrix", "nearest_neighbour",
+                 "nn_2opt_tsp", "tour_length", "two_opt"):  # fmt: skip
+        assert getattr(painting_tours, name) is getattr(core_tours, name), name
+    assert set(painting_tours.__all__) >= {"GASolver", "ORToolsSolver", "make_solver", "SOLVERS"}
+    assert two_opt is core_tours.two_opt and nearest_neighbour is core_tours.nearest_neighbour

@@ -11,7 +11,6 @@ satisfies the criterion. Units: mm and rad.
 
 from __future__ import annotations
 
-import io
 import logging
 import math
 import re
@@ -22,7 +21,8 @@ from typing import Literal
 import numpy as np
 import trimesh
 
-from airis.core.io import data_path, parse_errors, read_bytes
+from airis.core.io import data_path
+from airis.core.mesh import read_mesh
 from airis.errors import InputError
 
 log = logging.getLogger(__name__)
@@ -36,35 +36,8 @@ def car_stl_path() -> Path:
     return data_path("painting", "car.stl")
 
 
-def check_stl(data: bytes, path: Path) -> None:
-    """Refuse what is not a whole STL file, before a parser sees it.
-
-    Binary STL: 80 header bytes, a facet count and 50 bytes per facet, so its size is
-    exactly ``84 + 50·count``. ASCII STL: UTF-8 text from ``solid`` to ``endsolid``.
-
-    Raises:
-        InputError: neither form, or an ASCII file cut before its ``endsolid`` line.
-    """
-    if len(data) >= 84 and len(data) == 84 + 50 * int.from_bytes(data[80:84], "little"):
-        return
-    head = data.lstrip()[:5].lower()
-    if head != b"solid" or b"\x00" in data:
-        raise InputError(
-            "not an STL file: a binary STL needs 84 + 50 bytes per facet, an ASCII STL "
-            "starts with 'solid'",
-            path=path,
-        )
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not an ASCII STL file (bad byte at {exc.start})", path=path) from None
-    lines = [ln for ln in text.splitlines() if ln.strip()]
-    if not lines[-1].strip().lower().startswith("endsolid"):
-        raise InputError("truncated ASCII STL file: it does not end with 'endsolid'", path=path)
-
-
 def load_mesh(source: str | Path) -> trimesh.Trimesh:
-    """Read an STL mesh in mm.
+    """Read an STL mesh in mm (:func:`airis.core.mesh.read_mesh`).
 
     Args:
         source: ``"car"`` for the shipped car body, or the path of an ASCII or binary
@@ -82,39 +55,7 @@ def load_mesh(source: str | Path) -> trimesh.Trimesh:
     path = car_stl_path() if str(source) == "car" else Path(source)
     if not path.exists():
         raise InputError("no such file (expected an STL file or 'car')", path=path)
-    data = read_bytes(path)
-    check_stl(data, path)
-    with parse_errors(path, "STL file"), np.errstate(all="ignore"):
-        raw = trimesh.load(io.BytesIO(data), file_type="stl", process=False)
-    raw = _one_mesh(raw)
-    if len(raw.faces) == 0:
-        raise InputError("no facets found in the STL file", path=path)
-    if not np.all(np.isfinite(raw.vertices)):
-        bad = int((~np.isfinite(raw.vertices)).any(axis=1).sum())
-        raise InputError(f"the STL file has {bad} non-finite (NaN/inf) vertices", path=path)
-    with parse_errors(path, "STL file"):
-        mesh = _one_mesh(trimesh.load(io.BytesIO(data), file_type="stl", process=True))
-    if len(mesh.faces) == 0:
-        raise InputError("the STL file holds only degenerate (zero-area) facets", path=path)
-    keep = mesh.area_faces > MIN_FACE_AREA
-    if not np.any(keep):
-        raise InputError("the STL file holds only degenerate (zero-area) facets", path=path)
-    if not np.all(keep):
-        log.info("%s: dropping %d degenerate facets", path, int((~keep).sum()))
-        mesh.update_faces(keep)
-        mesh.remove_unreferenced_vertices()
-    if mesh.is_watertight and mesh.is_winding_consistent and mesh.volume < 0.0:
-        log.info("%s: closed mesh with inward normals, inverting", path)
-        mesh.invert()
-    return mesh
-
-
-def _one_mesh(loaded) -> trimesh.Trimesh:
-    """One mesh from what trimesh returns (a scene's geometries concatenated)."""
-    if isinstance(loaded, trimesh.Scene):
-        geoms = list(loaded.geometry.values())
-        loaded = trimesh.util.concatenate(geoms) if geoms else trimesh.Trimesh()
-    return loaded if isinstance(loaded, trimesh.Trimesh) else trimesh.Trimesh()
+    return read_mesh(path, suffixes=(".stl",), min_face_area=MIN_FACE_AREA)
 
 
 RegionKind = Literal["z_above", "box", "normal"]

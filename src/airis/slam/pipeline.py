@@ -11,7 +11,7 @@ executor (one method per task): in this process they share the log; worker proce
 
 Example:
     >>> from airis.slam.options import Options
-    >>> res = run(Options(scene="corridor", duration=3.0, methods="lidar_only"))
+    >>> res = run(Options(scene="corridor", duration=3.0, methods="hsdlio"))
     >>> res.scans
     30
 """

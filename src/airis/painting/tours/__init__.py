@@ -1,14 +1,15 @@
 """Spray-order solvers inside one platform zone (paper 04, Wang et al., Sec. 5.2): one
-protocol (:class:`~airis.painting.tours.base.TourSolver`), one file per family.
+protocol (:class:`~airis.core.tours.base.TourSolver`), one file per family, and the
+registry :func:`make_solver` of the families the pipeline compares.
 
-* :mod:`~airis.painting.tours.base`: the protocol, :class:`Tour`, the path model and the
-  tour length;
-* :mod:`~airis.painting.tours.moves`: nearest-neighbour construction and the 2-opt +
-  Or-opt local search, shared by the families;
+The shared parts live in :mod:`airis.core.tours` and are re-exported here: the protocol,
+:class:`Tour`, the path model and the tour length (:mod:`~airis.core.tours.base`), the
+2-opt + Or-opt local search (:mod:`~airis.core.tours.moves`) and nearest neighbour +
+2-opt/Or-opt (:mod:`~airis.core.tours.nn2opt`). Paper 04's own families:
+
 * :mod:`~airis.painting.tours.ga`: the paper's genetic algorithm (OX, roulette, elitism,
   Eq. 31) with its memetic local search;
-* :mod:`~airis.painting.tours.ortools`: OR-Tools routing, the strong reference;
-* :mod:`~airis.painting.tours.nn2opt`: nearest neighbour + 2-opt/Or-opt.
+* :mod:`~airis.painting.tours.ortools`: OR-Tools routing, the strong reference.
 
 Example:
     >>> import numpy as np
@@ -21,8 +22,17 @@ from __future__ import annotations
 
 from typing import Literal
 
+from airis.core.tours import (
+    Tour,
+    TourSolver,
+    TwoOptSolver,
+    distance_matrix,
+    nearest_neighbour,
+    nn_2opt_tsp,
+    tour_length,
+    two_opt,
+)
 from airis.errors import InputError
-from airis.painting.tours.base import Tour, TourSolver, distance_matrix, tour_length
 from airis.painting.tours.ga import (
     GAOptions,
     GASolver,
@@ -30,7 +40,6 @@ from airis.painting.tours.ga import (
     inversion_mutation,
     order_crossover,
 )
-from airis.painting.tours.nn2opt import TwoOptSolver, nearest_neighbour, nn_2opt_tsp, two_opt
 from airis.painting.tours.ortools import ORToolsSolver, ortools_tsp
 
 SolverName = Literal["ga", "ortools", "2opt"]

@@ -18,7 +18,7 @@ Choices where the paper is silent:
 * The paper's GA (population 5000, 25 000 generations: :meth:`GAOptions.paper`) is far
   too slow for a 60 s pipeline and pure GA tours stay well above the optimum in a few
   seconds. The default GA is therefore *memetic*: the initial population holds locally
-  optimal tours (nearest neighbour + 2-opt/Or-opt of :mod:`~airis.painting.tours.moves`,
+  optimal tours (nearest neighbour + 2-opt/Or-opt of :mod:`~airis.core.tours.moves`,
   then perturbed), every offspring of crossover and mutation is improved by the same
   local search (restarted only from the nodes whose edges the operators changed), each
   generation ends with a few iterated-local-search kicks on the best individual
@@ -36,9 +36,9 @@ from typing import Literal
 
 import numpy as np
 
+from airis.core.tours.base import CycleProblem, Tour, as_points, as_start, exact_small
+from airis.core.tours.moves import changed_nodes, double_bridge, improve_cycle, nn_order
 from airis.errors import InputError
-from airis.painting.tours.base import CycleProblem, Tour, as_points, as_start, exact_small
-from airis.painting.tours.moves import improve_cycle, nn_order
 
 logger = logging.getLogger(__name__)
 
@@ -216,33 +216,6 @@ def _random_cuts(rng: np.random.Generator, B: int, n: int) -> tuple[np.ndarray, 
     return ab.min(axis=1), ab.max(axis=1)
 
 
-def _double_bridge(rng: np.random.Generator, order: np.ndarray, window: int = 50) -> np.ndarray:
-    """Double-bridge kick (segments A B C D → A C B D) with its cuts within ``window``."""
-    n = len(order)
-    if n < 8:
-        return rng.permutation(order)
-    w = min(window, n - 1)
-    lo = int(rng.integers(1, n - w + 1)) if n - w >= 1 else 1
-    a, b, c = np.sort(rng.choice(np.arange(lo, min(lo + w, n)), size=3, replace=False))
-    return np.concatenate([order[:a], order[b:c], order[a:b], order[c:]])
-
-
-def _changed_nodes(prob: CycleProblem, child: np.ndarray, parents: list[np.ndarray]) -> np.ndarray:
-    """Nodes of the child's cycle with an edge that none of the parents' cycles has."""
-    c = prob.to_cycle(child)
-    succ = np.empty(prob.m, dtype=np.intp)
-    succ[c] = np.roll(c, -1)
-    new = np.ones(prob.m, dtype=bool)
-    for par in parents:
-        q = prob.to_cycle(par)
-        s_q, p_q = np.empty_like(succ), np.empty_like(succ)
-        s_q[q], p_q[q] = np.roll(q, -1), np.roll(q, 1)
-        new &= (succ != s_q) & (succ != p_q)
-    act = new.copy()
-    act[succ[new]] = True
-    return act
-
-
 def ga_tsp(
     points: np.ndarray,
     options: GAOptions | None = None,
@@ -294,8 +267,8 @@ def ga_tsp(
         pop = [first]
         while len(pop) < P:
             parent = pop[int(gen.integers(len(pop)))]
-            kid = _double_bridge(gen, parent)
-            pop.append(improve(kid, _changed_nodes(prob, kid, [parent])))
+            kid = double_bridge(gen, parent)
+            pop.append(improve(kid, changed_nodes(prob, kid, [parent])))
         pop = np.stack(pop)
     else:
         pop = np.argsort(gen.random((P, n)), axis=1)
@@ -348,10 +321,10 @@ def ga_tsp(
         if opt.local_search:
             if opt.kick:
                 for r in mut:
-                    kids[r] = _double_bridge(gen, kids[r])
+                    kids[r] = double_bridge(gen, kids[r])
             kids = np.stack(
                 [
-                    improve(k, _changed_nodes(prob, k, [pop[parents[r, 0]], pop[parents[r, 1]]]))
+                    improve(k, changed_nodes(prob, k, [pop[parents[r, 0]], pop[parents[r, 1]]]))
                     for r, k in enumerate(kids)
                 ]
             )
@@ -365,8 +338,8 @@ def ga_tsp(
             for _ in range(opt.elite_kicks):
                 if opt.time_limit_s is not None and time.perf_counter() - t0 > opt.time_limit_s:
                     break
-                kid = _double_bridge(gen, cur)
-                kid = improve(kid, _changed_nodes(prob, kid, [cur]))
+                kid = double_bridge(gen, cur)
+                kid = improve(kid, changed_nodes(prob, kid, [cur]))
                 k_len = float(prob.lengths(kid[None])[0])
                 if k_len <= cur_len:
                     cur, cur_len = kid, k_len
@@ -383,7 +356,7 @@ def ga_tsp(
 
 @dataclass(frozen=True)
 class GASolver:
-    """:func:`ga_tsp` as a :class:`~airis.painting.tours.base.TourSolver`.
+    """:func:`ga_tsp` as a :class:`~airis.core.tours.base.TourSolver`.
 
     ``time_limit_s`` replaces ``options.time_limit_s`` (None: run ``options.generations``
     generations, a reproducible stop); ``seed`` seeds the generator.

@@ -7,8 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from airis.errors import AirisError, InputError
-from airis.painting.tours.base import (
+from airis.core.tours.base import (
     CycleProblem,
     Tour,
     as_points,
@@ -16,6 +15,7 @@ from airis.painting.tours.base import (
     distance_matrix,
     exact_small,
 )
+from airis.errors import AirisError, InputError
 
 #: OR-Tools' search time per zone when no budget is given [s]
 DEFAULT_TIME_S = 2.0
@@ -90,7 +90,7 @@ def ortools_tsp(
 
 @dataclass(frozen=True)
 class ORToolsSolver:
-    """:func:`ortools_tsp` as a :class:`~airis.painting.tours.base.TourSolver` (guided local
+    """:func:`ortools_tsp` as a :class:`~airis.core.tours.base.TourSolver` (guided local
     search uses the whole budget; None: :data:`DEFAULT_TIME_S`; deterministic, no seed)."""
 
     name: str = "ortools"

@@ -1,15 +1,25 @@
-"""What every spray-order solver shares (paper 04, Wang et al., Sec. 5.2.2 (2)).
+"""What every travelling-salesman solver shares: the protocol, :class:`Tour`, the path
+model and the tour length.
 
-The arm visits every target point of its zone once; the order is a travelling-salesman
-problem with Euclidean weights. Every solver family (:mod:`~airis.painting.tours.ga`,
-:mod:`~airis.painting.tours.ortools`, :mod:`~airis.painting.tours.nn2opt`) offers one
-:class:`TourSolver`: ``solver(points, time_limit_s=..., seed=...) -> Tour``.
+Users visit every point of a set once with Euclidean weights: paper 04's spray order
+inside a platform zone (Wang et al., Sec. 5.2.2 (2)) and paper 02's waypoint tour of a
+scan subsegment (Engemann et al., Sec. 2.3.3, Algorithm 2). Every solver family (here:
+:mod:`~airis.core.tours.nn2opt`, :mod:`~airis.core.tours.christofides`,
+:mod:`~airis.core.tours.lkh`, :mod:`~airis.core.tours.exact`; paper 04's GA and OR-Tools
+live in :mod:`airis.painting.tours`) offers one :class:`TourSolver`:
+``solver(points, *, time_limit_s=None, seed=0, start=None, closed=False) -> Tour``.
 
-Path model: the paper sums the distances between consecutive points and returns the arm
-to its origin between zones, so the default is an *open* path (``closed=False``),
-optionally from a fixed ``start`` point that is not itself part of the permutation;
-``closed=True`` gives a tour (back to ``start``, or a cycle through the points).
-:class:`CycleProblem` turns every case into a cycle for the local search.
+Path model: paper 04 sums the distances between consecutive points and returns the arm to
+its origin between zones, so the default is an *open* path (``closed=False``), optionally
+from a fixed ``start`` point that is not itself part of the permutation; ``closed=True``
+gives a tour (back to ``start``, or a cycle through the points: paper 02's Hamiltonian
+cycle). :class:`CycleProblem` turns every case into a cycle for the local search.
+
+Example:
+    >>> import numpy as np
+    >>> pts = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 4.0]])
+    >>> tour_length(pts, [0, 1, 2]), tour_length(pts, [0, 1, 2], closed=True)
+    (7.0, 12.0)
 """
 
 from __future__ import annotations
@@ -30,8 +40,8 @@ class Tour(NamedTuple):
 
     Attributes:
         order: (N,) indices into the points, in visiting order (after ``start``).
-        length: path length [units of the points, mm in airis].
-        history: best length per GA generation (empty for other solvers).
+        length: path length [units of the points: mm in painting, m in inspection].
+        history: best length per generation of a GA (empty for other solvers).
     """
 
     order: np.ndarray
@@ -42,11 +52,11 @@ class Tour(NamedTuple):
 class TourSolver(Protocol):
     """One solver family behind one signature: points -> visiting order.
 
-    Family options (the GA's population, OR-Tools' strategy) are the solver object's
+    Family options (a GA's population, the LKH runs) are the solver object's
     fields; the call takes what every family shares.
     """
 
-    #: the name of the family (``"ga"``, ``"ortools"``, ``"2opt"``)
+    #: the name of the family (``"2opt"``, ``"christofides"``, ``"lkh"``, ...)
     name: str
 
     def __call__(
@@ -93,7 +103,8 @@ def as_start(start: np.ndarray | None, dim: int) -> np.ndarray | None:
 
 
 def distance_matrix(points: np.ndarray) -> np.ndarray:
-    """(N, N) Euclidean distances between the points (Sec. 5.2.2 (2))."""
+    """(N, N) Euclidean distances between the points (paper 04 Sec. 5.2.2 (2), paper 02
+    Algorithm 2's cost function Ω, Euclidean by ERRATA 02)."""
     p = np.asarray(points, dtype=float)
     diff = p[:, None, :] - p[None, :, :]
     return np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))

@@ -1,5 +1,12 @@
 """Nearest neighbour followed by 2-opt and Or-opt local search: the simple baseline of
-paper 04's spray order (Sec. 5.2), run on the same zones as the GA."""
+paper 04's spray order (Sec. 5.2), run on the same zones as the GA, and a quick tour for
+any point set.
+
+Example:
+    >>> import numpy as np
+    >>> nn_2opt_tsp(np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 0.0]])).order.tolist()
+    [0, 2, 1]
+"""
 
 from __future__ import annotations
 
@@ -7,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from airis.painting.tours.base import (
+from airis.core.tours.base import (
     CycleProblem,
     Tour,
     as_points,
@@ -15,7 +22,7 @@ from airis.painting.tours.base import (
     check_order,
     distance_matrix,
 )
-from airis.painting.tours.moves import local_search, nn_order
+from airis.core.tours.moves import local_search, nn_order
 
 
 def two_opt(
@@ -92,7 +99,7 @@ def nn_2opt_tsp(
 
 @dataclass(frozen=True)
 class TwoOptSolver:
-    """:func:`nn_2opt_tsp` as a :class:`~airis.painting.tours.base.TourSolver` (it is
+    """:func:`nn_2opt_tsp` as a :class:`~airis.core.tours.base.TourSolver` (it is
     deterministic and stops at a local optimum: no time budget, no seed)."""
 
     or_opt: bool = True

@@ -1,12 +1,13 @@
-"""The tour moves every solver shares: nearest-neighbour construction and the 2-opt +
-Or-opt local search (paper 04's GA uses them as its memetic step; the nearest-neighbour +
-2-opt family is them alone)."""
+"""The tour moves every solver shares: nearest-neighbour construction, the 2-opt + Or-opt
+local search and the double-bridge kick of an iterated local search (paper 04's GA uses them
+as its memetic step, paper 02's tour improves the Christofides cycle with them; the
+nearest-neighbour + 2-opt family is the local search alone)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from airis.painting.tours.base import BIG
+from airis.core.tours.base import BIG, CycleProblem
 
 
 def improve_cycle(D, t, nbr, queue, tol, or_opt=True):
@@ -196,3 +197,65 @@ def nn_order(
             row = np.where(free, D[cur], np.inf)
             cur = int(np.argmin(row))
     return order
+
+
+def double_bridge(rng: np.random.Generator, order: np.ndarray, window: int = 50) -> np.ndarray:
+    """Double-bridge kick (segments A B C D → A C B D) with its cuts within ``window``."""
+    n = len(order)
+    if n < 8:
+        return rng.permutation(order)
+    w = min(window, n - 1)
+    lo = int(rng.integers(1, n - w + 1)) if n - w >= 1 else 1
+    a, b, c = np.sort(rng.choice(np.arange(lo, min(lo + w, n)), size=3, replace=False))
+    return np.concatenate([order[:a], order[b:c], order[a:b], order[c:]])
+
+
+def changed_nodes(prob: CycleProblem, child: np.ndarray, parents: list[np.ndarray]) -> np.ndarray:
+    """Nodes of the child's cycle with an edge that none of the parents' cycles has."""
+    c = prob.to_cycle(child)
+    succ = np.empty(prob.m, dtype=np.intp)
+    succ[c] = np.roll(c, -1)
+    new = np.ones(prob.m, dtype=bool)
+    for par in parents:
+        q = prob.to_cycle(par)
+        s_q, p_q = np.empty_like(succ), np.empty_like(succ)
+        s_q[q], p_q[q] = np.roll(q, -1), np.roll(q, 1)
+        new &= (succ != s_q) & (succ != p_q)
+    act = new.copy()
+    act[succ[new]] = True
+    return act
+
+
+def iterated_local_search(
+    prob: CycleProblem,
+    order: np.ndarray,
+    nbr: np.ndarray,
+    kicks: int,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """2-opt + Or-opt to a local optimum, then ``kicks`` times: a localized double bridge,
+    repaired by the local search from the changed edges only, kept when not longer.
+
+    Args:
+        prob: the problem (its cycle form).
+        order: (N,) initial visiting order.
+        nbr: candidate neighbours per node (:meth:`CycleProblem.neighbours`).
+        kicks: double-bridge steps (0: the local search alone).
+        rng: the kicks' random generator.
+
+    Returns:
+        (N,) the best order found; never longer than ``order``.
+    """
+
+    def improve(o: np.ndarray, active: np.ndarray | None = None) -> np.ndarray:
+        return prob.from_cycle(local_search(prob.D, prob.to_cycle(o), nbr, active=active))
+
+    cur = improve(np.asarray(order, dtype=np.intp))
+    cur_len = float(prob.lengths(cur[None])[0])
+    for _ in range(kicks if len(cur) >= 8 else 0):
+        kid = double_bridge(rng, cur)
+        kid = improve(kid, changed_nodes(prob, kid, [cur]))
+        k_len = float(prob.lengths(kid[None])[0])
+        if k_len <= cur_len:
+            cur, cur_len = kid, k_len
+    return cur
