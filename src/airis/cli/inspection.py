@@ -140,7 +140,10 @@ def plan_cmd(
     json_: JsonOpt = False,
 ) -> None:
     """Plan on the zone costmap: one query, or a hall's tuples with aMSE against the
-    right-hand reference (Sec. 2.1-2.2, Eq. 5)."""
+    right-hand reference (Sec. 2.1-2.2, Eq. 5).
+
+    With --tuples all, --json lists every tuple's planners (path, cost, expanded cells,
+    time, length, aMSE) under "tuples" and their means under "planners" and "amse_m2"."""
     from rich.console import Console
     from rich.table import Table
 
