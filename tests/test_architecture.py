@@ -176,7 +176,7 @@ def readme_rows() -> dict[str, str]:
     text = (SRC / "core" / "README.md").read_text(encoding="utf-8")
     rows = {}
     for line in text.splitlines():
-        m = re.match(r"\|\s*`([a-z_]+)`\s*\|(.*)\|\s*$", line)
+        m = re.match(r"\|\s*`([a-z_][a-z0-9_]*)`\s*\|(.*)\|\s*$", line)
         if m:
             rows[m.group(1)] = m.group(2)
     return rows
