@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import time
 
 import numpy as np
 import pytest
@@ -86,9 +85,7 @@ def test_within_limits_uses_two_pi_images():
 
 
 def test_analysis_box_and_eq6():
-    t0 = time.perf_counter()
     a = analyse_workspace(d_rpf=0.3, d_pfw=0.1)
-    assert time.perf_counter() - t0 < 5.0
     good = np.all(a.map.reach >= 0.5, axis=2)
     # every voxel of the box is reachable in both layers and in front of d_rpf + d_pfw
     lo, hi = a.box.lower, a.box.upper

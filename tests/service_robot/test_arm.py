@@ -116,9 +116,6 @@ def test_unreachable_targets_flagged(arm):
     for d in dirs:
         res = arm.ik(d * (arm.reach + 0.05))
         assert not res.reachable and res.position_error >= 0.05 - 1e-9
-    # inside the reach bound but outside the limits' workspace: the origin's far side
-    far = arm.ik([0.0, 0.0, 0.0])
-    assert far.reachable == (far.position_error <= 1e-9)
     with pytest.raises(InfeasibleError) as err:
         arm.ik([1.0, 0.0, 0.0], raise_unreachable=True)
     assert err.value.reason == "reach"

@@ -88,8 +88,8 @@ def test_inverse_matches_contact_point_velocity():
             drive = np.array([-math.sin(a), math.cos(a)])
             radial = np.array([math.cos(a), math.sin(a)])
             assert w[i] == pytest.approx(vel @ drive / 0.05, abs=1e-12)
-            # the radial component is carried by the free rollers, independent of w[i]
-            assert np.isfinite(vel @ radial)
+            # the radial component is carried by the free rollers: it turns no wheel
+            assert base.jacobian[i, :2] @ radial == pytest.approx(0.0, abs=1e-15)
 
 
 def euler(pose, v_body, dt, steps):

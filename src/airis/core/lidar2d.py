@@ -19,8 +19,9 @@ outside is an obstacle too, otherwise it is empty space), found by exact grid tr
 (Amanatides–Woo DDA; each crossing t = (boundary − start) · (1/d) is computed afresh, so
 no error accumulates) in a numba kernel, or a circle (x, y, radius) of ``circles`` (people, moving
 obstacles), by the analytic ray–circle root. A sensor inside an occupied cell or a circle
-sees s = 0 (below ``range_min``: no return). Cells are closed boxes: grazing a corner is
-a hit.
+sees s = 0 (below ``range_min``: no return). Cells are half-open, [i, i+1) in both axes:
+a ray running exactly along a cell's lower (left) edge hits it, along its upper (right) edge
+it does not, and a ray exactly through a corner passes between the diagonal cells.
 
 **Returns (ERRATA-style choice: our reading of the datasheet).** The datasheet's "±30 mm"
 and "±3 %" are accuracy bounds, not standard deviations. We take the bound

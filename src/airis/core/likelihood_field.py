@@ -23,7 +23,9 @@ and the scan's weight combines the beams:
 Beams follow ROS's rules: of ``N`` beams every ``step = max(1, (N − 1) // (max_beams − 1))``-th
 is used, starting at beam 0 (so up to ``max_beams + 1`` beams, as ROS); of those, a non-finite
 range, one ``>= range_max`` (ROS's max-range readings, which this model skips) or one
-``< range_min`` (ROS maps these to ``range_max``, hence also skipped) contributes nothing.
+``<= range_min`` (ROS maps these to ``range_max``, hence also skipped) contributes nothing.
+(ROS skips a reading of exactly ``range_max`` too, which the URG-04LX scan log of issue 14
+counts as a return: a measure-zero difference, kept as ROS has it.)
 Paper 03 gives no sensor-model equations (ERRATA 03 lists no choice here): the model and its
 defaults are ROS ``amcl``'s (``laser_sigma_hit`` 0.2, ``laser_z_hit`` 0.95,
 ``laser_z_rand`` 0.05) with the URG-04LX's 5.6 m range.
@@ -202,7 +204,7 @@ class LikelihoodField:
         self, ranges: np.ndarray, angles: np.ndarray, max_beams: int = 60
     ) -> tuple[np.ndarray, np.ndarray]:
         """The (ranges, angles) that enter the model: ROS's every-``step``-th beam
-        (:func:`beam_indices`), less non-finite, ``>= range_max`` and ``< range_min`` ones."""
+        (:func:`beam_indices`), less non-finite, ``>= range_max`` and ``<= range_min`` ones."""
         ranges = np.asarray(ranges, float).ravel()
         angles = np.asarray(angles, float).ravel()
         if ranges.shape != angles.shape:
@@ -210,7 +212,7 @@ class LikelihoodField:
         idx = beam_indices(ranges.size, max_beams)
         r, a = ranges[idx], angles[idx]
         with np.errstate(invalid="ignore"):
-            ok = np.isfinite(r) & np.isfinite(a) & (r < self.range_max) & (r >= self.range_min)
+            ok = np.isfinite(r) & np.isfinite(a) & (r < self.range_max) & (r > self.range_min)
         return np.ascontiguousarray(r[ok]), np.ascontiguousarray(a[ok])
 
     def log_likelihood(

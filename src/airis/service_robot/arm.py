@@ -387,6 +387,7 @@ class Arm:
         heights = require_int("heights", heights, lo=1)
         lo, hi = self.lift_range
         level = float(np.clip(p_w[2], lo, hi))
+        axis_w = None if axis_world is None else require_finite_vector("axis", axis_world, size=3)
         grid = np.linspace(lo, hi, heights)
         candidates = [level, *sorted(grid, key=lambda h: abs(h - level))]
         best: WholeBodyIK | None = None
@@ -394,7 +395,7 @@ class Arm:
             t_w0 = self.T_world_dh0(base_pose, float(h))
             r_0w = t_w0[:3, :3].T
             p_0 = r_0w @ (p_w - t_w0[:3, 3])
-            a_0 = None if axis_world is None else r_0w @ np.asarray(axis_world, dtype=float)
+            a_0 = None if axis_world is None else r_0w @ axis_w
             res = self.ik(p_0, a_0, seed=seed)
             if best is None or self._score(res) < self._score(best.arm):
                 best = WholeBodyIK(float(h), res)

@@ -109,9 +109,10 @@ class WalkingPeople:
         self._centres = grid.cell_center(self._cells) if len(ix) else np.zeros((0, 2))
         start_ok = np.ones(len(self._cells), bool)
         if keep_out is not None and np.size(keep_out):
-            ko = np.asarray(keep_out, float).reshape(-1, 3)
-            if not np.isfinite(ko).all():
+            ko = np.asarray(keep_out, float)
+            if ko.size % 3 or not np.isfinite(ko).all():
                 raise InputError("must be finite (M, 3) discs", param="keep_out")
+            ko = ko.reshape(-1, 3)
             for x, y, r in ko:
                 gap = np.hypot(self._centres[:, 0] - x, self._centres[:, 1] - y)
                 start_ok &= gap >= r + self.params.radius

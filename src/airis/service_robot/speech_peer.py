@@ -67,7 +67,7 @@ def _build_pipeline() -> Any:
         TfidfVectorizer(analyzer="word", ngram_range=(1, 2), sublinear_tf=True),
         TfidfVectorizer(analyzer="char_wb", ngram_range=(2, 4), sublinear_tf=True),
     )
-    return make_pipeline(features, LinearSVC(C=1.0))
+    return make_pipeline(features, LinearSVC(C=1.0, random_state=0))  # liblinear shuffles: seeded
 
 
 @dataclass(frozen=True)

@@ -350,11 +350,12 @@ class World:
     def free_mask(self, clearance: float = ROBOT_RADIUS) -> np.ndarray:
         """(H, W) bool: cells a disc of radius ``clearance`` [m] centred on the cell centre
         keeps off every non-free cell (the inflated map's free cells): the nearest non-free
-        cell centre is more than ``clearance + res / 2`` away."""
+        cell centre is more than ``clearance + res / √2`` away (a cell's square reaches
+        res / √2 from its centre along the diagonal)."""
         if not 0 <= clearance < math.inf:
             raise InputError(f"must be a finite number >= 0 [m], got {clearance!r}",
                              param="clearance")  # fmt: skip
-        return self.clearance_map > clearance + 0.5 * self.grid.resolution
+        return self.clearance_map > clearance + self.grid.resolution / math.sqrt(2.0)
 
     def random_free_pose(
         self, rng: np.random.Generator, clearance: float = ROBOT_RADIUS, room: str | None = None
