@@ -11,6 +11,8 @@ Foundation modules of issue 14 (the system's pipeline, CLI and reproduction come
 * :mod:`~airis.service_robot.dynamical_system`, :mod:`~airis.service_robot.obstacles`,
   :mod:`~airis.service_robot.people`: the heading dynamics of Eqs. 1-5 (σ_i as the team's
   code or as printed, ERRATA 03), the virtual obstacle map and walking people;
+* :mod:`~airis.service_robot.mazes`, :mod:`~airis.service_robot.q_learning`: tabular
+  Q-learning of lidar-sector navigation on three mazes, with and without transfer (Fig. 12);
 * :mod:`~airis.service_robot.speech`, :mod:`~airis.service_robot.utterances`,
   :mod:`~airis.service_robot.speech_peer`: speech as text (wake word, fuzzy keyword slots,
   a confirmation turn), synthetic noisy utterances and the TF-IDF + SVM peer.
