@@ -27,6 +27,23 @@ def data_path(*parts: str) -> Path:
     return Path(str(resources.files("airis").joinpath("data", *parts)))
 
 
+def shipped_or_path(
+    name_or_path: str | Path, shipped: tuple[str, ...], system: str, what: str
+) -> Path:
+    """A shipped YAML (``data/<system>/<name>.yaml`` for a name in ``shipped``) or the
+    user's file; anything else that is neither a ``.yaml`` path nor an existing file is an
+    :class:`InputError` (``param=what``) naming the valid choices."""
+    text = str(name_or_path)
+    if text in shipped:
+        return data_path(system, f"{text}.yaml")
+    path = Path(text)
+    if path.suffix.lower() not in (".yaml", ".yml") and not path.exists():
+        valid = f"{shipped[0]}..{shipped[-1]}" if len(shipped) > 3 else ", ".join(shipped)
+        raise InputError(f"unknown {what} {text!r}; valid: {valid} or a {what} .yaml file",
+                         param=what)  # fmt: skip
+    return path
+
+
 def read_bytes(path: str | Path, *, allow_empty: bool = False) -> bytes:
     """The bytes of a user's file.
 

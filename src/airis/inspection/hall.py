@@ -35,10 +35,10 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from airis.core.io import data_path
+from airis.core.io import shipped_or_path
 from airis.core.results import atomic_write
 from airis.core.yaml_doc import YamlDoc, check_keys, number, vector
-from airis.errors import InputError
+from airis.errors import InputError  # noqa: F401  (what d.error() raises, for the raise scan)
 from airis.inspection.metrics import path_length
 from airis.inspection.reference import Axis, Traffic, corridor_graph, foot_point, reference_path
 from airis.inspection.zones import ZONE_KINDS, Zones, parse_zones
@@ -117,14 +117,7 @@ class Hall:
 
 def hall_path(name_or_path: str | Path) -> Path:
     """The YAML of a shipped hall (``hall01`` .. ``hall10``) or a user's hall file."""
-    text = str(name_or_path)
-    if text in HALLS:
-        return data_path("inspection", f"{text}.yaml")
-    path = Path(text)
-    if path.suffix.lower() not in (".yaml", ".yml") and not path.exists():
-        raise InputError(f"unknown hall {text!r}; valid: {HALLS[0]}..{HALLS[-1]} or a hall "
-                         ".yaml file", param="hall")  # fmt: skip
-    return path
+    return shipped_or_path(name_or_path, HALLS, "inspection", "hall")
 
 
 def _rect(v: Any, size: np.ndarray) -> tuple[float, float, float, float]:

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from airis.core.occupancy_grid import read_pgm
-from airis.core.yaml_doc import YamlDoc, check_keys, vector
+from airis.core.yaml_doc import YamlDoc, check_keys, entries, vector
 from airis.errors import InputError
 
 __all__ = ["ZONE_KINDS", "Scan", "Zones", "parse_polygon", "parse_zones", "read_zones"]
@@ -163,19 +163,7 @@ def parse_zones(d: YamlDoc, grid=None) -> Zones:
     doc = d.data
     polys: dict[str, tuple[np.ndarray, ...]] = {}
     for kind in ZONE_KINDS:
-        items = doc.get(kind)
-        if items is None:
-            polys[kind] = ()
-            continue
-        if not isinstance(items, list):
-            raise d.error(f"'{kind}' must be a list of polygons [[x, y], ...]", kind)
-        out = []
-        for i, entry in enumerate(items):
-            try:
-                out.append(parse_polygon(entry))
-            except ValueError as exc:
-                raise d.error(f"{kind}[{i}]: {exc}", kind, i) from None
-        polys[kind] = tuple(out)
+        polys[kind] = entries(doc, d, kind, parse_polygon)
     humans = None
     if doc.get("humans") is not None:
         try:

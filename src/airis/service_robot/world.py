@@ -48,7 +48,7 @@ from numpy.typing import ArrayLike
 from scipy import ndimage
 
 from airis.core.grid_search import grid_search
-from airis.core.io import data_path
+from airis.core.io import shipped_or_path
 from airis.core.occupancy_grid import OccupancyGrid, read_map
 from airis.core.yaml_doc import YamlDoc, boolean, check_keys, number, vector
 from airis.errors import InputError
@@ -506,14 +506,7 @@ def _check(w: World) -> None:
 
 def world_path(name_or_path: str | Path) -> Path:
     """The YAML of a shipped world (:data:`WORLDS`) or a user's world file."""
-    text = str(name_or_path)
-    if text in WORLDS:
-        return data_path("service_robot", f"{text}.yaml")
-    path = Path(text)
-    if path.suffix.lower() not in (".yaml", ".yml") and not path.exists():
-        raise InputError(f"unknown world {text!r}; valid: {', '.join(WORLDS)} or a world "
-                         ".yaml file", param="world")  # fmt: skip
-    return path
+    return shipped_or_path(name_or_path, WORLDS, "service_robot", "world")
 
 
 def _text(entry: dict, key: str, default: str | None = None) -> str:
