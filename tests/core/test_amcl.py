@@ -248,7 +248,7 @@ def test_global_localisation_from_uniform_start():
     assert errs[-48:, 0].max() < 0.1 and errs[-48:, 1].max() < math.radians(5)
 
 
-def kidnap_errors(recovery_alpha_slow, recovery_alpha_fast, seed=0):
+def kidnap_errors(recovery_alpha_slow, recovery_alpha_fast, seed=0, **extra):
     """Position errors after a kidnap: the filter tracks LOOP, then the robot is carried
     3.5 m and turned by π onto KIDNAP_LOOP (three laps) while odometry runs on unbroken."""
     rng = np.random.default_rng(seed)
@@ -257,6 +257,7 @@ def kidnap_errors(recovery_alpha_slow, recovery_alpha_fast, seed=0):
         recovery_alpha_slow=recovery_alpha_slow,
         recovery_alpha_fast=recovery_alpha_fast,
         **ALPHAS_005,
+        **extra,
     )
     amcl = Amcl(ROOM, params, np.random.default_rng(seed))
     amcl.init_gaussian(truth[0], np.diag([0.01, 0.01, 0.01]))
@@ -272,3 +273,61 @@ def test_kidnapping_recovered_with_alpha_slow_fast():
     assert errs[-10:].max() < 0.1
     # without recovery the same run stays lost
     assert kidnap_errors(0.0, 0.0)[-10:].min() > 1.0
+
+
+def test_extensions_default_off_and_validated():
+    p = AmclParams()
+    assert (p.recovery_average, p.recovery_reset, p.recovery_injection) == ("ros", True, "uniform")
+    assert (p.recovery_max_share, p.global_candidates, p.laser_combine) == (1.0, 1, "ros")
+    for bad in ({"recovery_average": "median"}, {"recovery_injection": "gaussian"},
+                {"recovery_reset": 1}, {"recovery_max_share": 1.5},
+                {"injection_candidates": 0}, {"global_candidates": 0}):  # fmt: skip
+        with pytest.raises(InputError, match=next(iter(bad))):
+            AmclParams(**bad)
+
+
+def test_w_diff_cap_and_mean_average():
+    a = Amcl(ROOM, AmclParams(recovery_max_share=0.2), np.random.default_rng(0))
+    a.init_uniform()
+    a._log_w_slow, a._log_w_fast = 0.0, math.log(0.5)
+    assert a.w_diff() == pytest.approx(0.2)  # 1 − 0.5 = 0.5, capped
+    # "mean" and "ros" averages differ by exactly log M on the first scan
+    r = cast(ROOM, (1.0, 1.0, 0.0), ANGLES)
+    logs = []
+    for avg in ("ros", "mean"):
+        b = Amcl(ROOM, AmclParams(max_particles=300, recovery_average=avg,
+                                  recovery_alpha_slow=0.001), np.random.default_rng(1))  # fmt: skip
+        b.init_uniform()
+        b._sensor_update(r, ANGLES)
+        logs.append(b._log_w_slow)
+    assert logs[1] - logs[0] == pytest.approx(math.log(300), rel=1e-12)
+
+
+def test_scan_injection_is_best_of_candidates():
+    """ "scan" injection = the n best of k·n uniform poses by the product score (brute force)."""
+    prm = AmclParams(recovery_injection="scan", injection_candidates=7)
+    a = Amcl(ROOM, prm, np.random.default_rng(4))
+    a.init_uniform()
+    r = cast(ROOM, (1.0, 1.0, 0.3), ANGLES)
+    a._sensor_update(r, ANGLES)
+    ref = Amcl(ROOM, prm, np.random.default_rng(4))  # same draws
+    ref.init_uniform()
+    got = a.injected_poses(20)
+    cand = ref.random_poses(140)
+    score = [ref.field.log_likelihood(c[None], r, ANGLES, combine="product")[0] for c in cand]
+    np.testing.assert_array_equal(got, cand[np.argsort(-np.array(score), kind="stable")[:20]])
+    assert np.min(score) < np.sort(score)[-20]  # they are a real selection
+    # global_candidates: the first scan keeps the best of K·M uniform poses
+    g = Amcl(ROOM, AmclParams(max_particles=200, global_candidates=5), np.random.default_rng(6))
+    g.init_uniform()
+    g.update((0, 0, 0), r, ANGLES)
+    assert g.particles.shape[0] <= 200
+    picked = g.field.log_likelihood(g.particles, r, ANGLES, combine="product")
+    plain = g.field.log_likelihood(g.random_poses(200), r, ANGLES, combine="product")
+    assert np.median(picked) > np.percentile(plain, 80)
+
+
+def test_kidnapping_recovered_by_extensions():
+    """Without ROS's / M, with scan-chosen injections: recovered."""
+    errs = kidnap_errors(0.001, 0.5, recovery_average="mean", recovery_injection="scan")
+    assert errs[0] > 1.0 and errs[-10:].max() < 0.1

@@ -148,3 +148,55 @@ def test_bad_input_and_infeasible(grid):
     people = WalkingPeople(grid, 1)
     with pytest.raises(InputError):
         people.step(0.0)
+
+
+def test_people_yield_to_a_robot_and_walk_off(grid):
+    """A person never closes in on a robot disc below the yield gap, and one kept waiting
+    draws a new goal; with yield_gap 0 people walk blind."""
+    people = WalkingPeople(grid, 3, seed=4)
+    gap = people.params.yield_gap
+    r = people.params.radius
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        # a robot parked on the first person's route, 0.6 m ahead of them
+        route = people._routes[0][people._legs[0] :]
+        ahead = route[min(len(route) - 1, 12)] if len(route) else people.positions[0]
+        robot = np.array([[*ahead, 0.27]])
+        before = np.hypot(*(people.positions - robot[0, :2]).T) - r - 0.27
+        people.step(0.1, robots=robot)
+        after = np.hypot(*(people.positions - robot[0, :2]).T) - r - 0.27
+        closing = after < before - 1e-12
+        assert (after[closing] >= gap - 1e-9).all()
+        if rng.random() < 0.1:
+            people.step(0.1)
+    blind = WalkingPeople(grid, 1, PeopleParams(yield_gap=0.0), seed=4)
+    target = blind._routes[0][-1]
+    closest = np.inf
+    for _ in range(400):
+        blind.step(0.1, robots=[[*target, 0.27]])
+        closest = min(closest, float(np.hypot(*(blind.positions[0] - target))))
+    assert closest < 0.27 + r  # walked right into the robot parked at its goal
+
+
+def test_a_person_kept_waiting_walks_off(grid):
+    people = WalkingPeople(grid, 1, PeopleParams(reroute_after=1.0), seed=7)
+    route = people._routes[0]
+    robot = np.array([[*route[min(len(route) - 1, 8)], 0.27]])
+    goal = people.goals[0].copy()
+    for _ in range(30):
+        people.step(0.1, robots=robot)
+    assert not np.allclose(people.goals[0], goal)  # gave up waiting: a new goal
+
+
+def test_a_person_waiting_between_cells_walks_off():
+    # a yielding person stops wherever its step was refused, also on a cell that is not
+    # walkable; walking off after the wait then starts from the nearest walkable one
+    grid = grid_from_rectangles((6.0, 4.0), 0.05, [(2.8, 0.0, 3.2, 2.5)])
+    people = WalkingPeople(grid, 1, PeopleParams(reroute_after=0.2), seed=3)
+    iy, ix = np.nonzero(~people.walkable)
+    inner = (ix > 2) & (ix < 117) & (iy > 2) & (iy < 77)
+    k = int(np.flatnonzero(inner)[0])
+    blocked_xy = grid.cell_center(np.array([[ix[k], iy[k]]]))[0]
+    people.positions[0] = blocked_xy
+    people._new_goal(0, (int(ix[k]), int(iy[k])))  # no error, a route from a free cell
+    assert len(people._routes[0]) >= 1

@@ -9,10 +9,14 @@ from airis.core.occupancy_grid import grid_from_rectangles
 from airis.errors import InputError
 from airis.service_robot.mazes import maze
 from airis.service_robot.q_learning import (
+    CurriculumJob,
     DiscCollider,
     QParams,
+    curriculum_job,
     discretise,
     episodes_to_rate,
+    fig12_curves,
+    geodesic_field,
     greedy_rollout,
     q_update,
     run_curriculum,
@@ -63,31 +67,77 @@ def test_maze1_learnt(maze1_seed1):
 
 def test_transfer_beats_scratch_on_maze2(maze1_seed1):
     """Measured (seed 1, defaults): with maze 1's table the windowed (20) success rate on
-    maze 2 reaches 30 % after 163 episodes; from scratch it never does in 300 (0
-    successes). Asserted with margin: transfer within 220 episodes, scratch not before
-    transfer."""
+    maze 2 reaches 30 % after 102 episodes, from scratch after 145. Asserted with margin:
+    transfer within 130 episodes and before scratch."""
     m2 = maze("maze2")
     tr = train(m2, QParams(), seed=1, q_init=maze1_seed1.q_table)
     sc = train(m2, QParams(), seed=1)
     n_tr = episodes_to_rate(tr.episode_successes, 0.3)
     n_sc = episodes_to_rate(sc.episode_successes, 0.3)
-    assert n_tr is not None and n_tr <= 220
+    assert n_tr is not None and n_tr <= 130
     assert n_sc is None or n_sc > n_tr
     assert tr.episode_successes.sum() > sc.episode_successes.sum()
+    assert tr.final_reached
 
 
 @pytest.mark.slow
 def test_transfer_over_seeds():
-    """Seeds 0-2: transfer never worse than scratch on maze 2 (measured 2/117/22 successes
-    vs 0/0/0)."""
-    for seed in (0, 1, 2):
+    """Seeds 1-3 (about 10 s each): maze 3 is learnt (windowed success rate 30 %) and
+    transfer reaches it first on mazes 2 and 3. Measured episodes to 30 %, transfer vs
+    scratch: maze 2 102/145, 80/136, 82/121; maze 3 144/261, 152/186, 212/214."""
+    for seed in (1, 2, 3):
         c = run_curriculum(seed)
         assert set(c.transfer) == {"maze1", "maze2", "maze3"}
         assert set(c.scratch) == {"maze2", "maze3"}
-        assert c.transfer["maze1"].final_reached
-        assert (
-            c.transfer["maze2"].episode_successes.sum() > c.scratch["maze2"].episode_successes.sum()
-        )
+        assert c.transfer["maze1"].final_reached and c.transfer["maze2"].final_reached
+        for name in ("maze2", "maze3"):
+            n_tr = episodes_to_rate(c.transfer[name].episode_successes, 0.3)
+            n_sc = episodes_to_rate(c.scratch[name].episode_successes, 0.3)
+            assert n_tr is not None and (n_sc is None or n_tr < n_sc), (seed, name)
+
+
+def test_euclidean_progress_fails_maze3():
+    """The first version's straight-line progress: maze 3 not learnt (measured 1 success
+    in 300 episodes after maze 1 and 2, seed 1); here from scratch, 120 episodes: none."""
+    t = train(maze("maze3"), QParams(progress="euclidean", episodes=120), seed=1)
+    assert t.episode_successes.sum() == 0 and not t.final_reached
+
+
+def test_geodesic_field_references():
+    # empty room: the route is the octile distance between cell centres
+    g = grid_from_rectangles((3.0, 2.0), 0.1, [])
+    f = geodesic_field(g, (0.55, 0.55), 0.05)
+    iy, ix = np.mgrid[0:20, 0:30]
+    dx, dy = np.abs(ix - 5), np.abs(iy - 5)
+    octile = 0.1 * (np.maximum(dx, dy) + (math.sqrt(2) - 1) * np.minimum(dx, dy))
+    assert np.abs(f - octile).max() <= 1e-12
+    # a maze: never shorter than the straight line between cell centres, and the route
+    # from maze 3's start must go round all three walls (> 3 corridor lengths)
+    m = maze("maze3")
+    f = geodesic_field(m.grid, m.goal, 0.15)
+    ix, iy = m.grid.world_to_cell(m.start[:2])
+    gx, gy = m.grid.world_to_cell(m.goal)
+    assert f[iy, ix] > 3 * 5.0
+    assert f[iy, ix] >= 0.05 * math.hypot(ix - gx, iy - gy) - 1e-9
+    assert np.isfinite(f).all() and f[gy, gx] == 0.0
+
+
+def test_fig12_curves_shape():
+    p = QParams(episodes=6, max_steps=15)
+    c = fig12_curves(0, p, window=3)
+    assert [m.maze for m in c.mazes] == ["maze1", "maze2", "maze3"]
+    for m in c.mazes:
+        assert len(m.transfer_success_rate) == len(m.scratch_return) == 6
+        assert all(0.0 <= v <= 1.0 for v in m.transfer_success_rate)
+    m1 = c.mazes[0]
+    assert m1.transfer_return == m1.scratch_return  # maze 1: one run
+    assert curriculum_job(CurriculumJob(0, p, window=3)) == c
+    # the running rate: mean over the last `window` episodes (fewer at the start)
+    t = train(maze("maze1"), p, seed=0)
+    assert c.mazes[0].transfer_return == t.episode_returns.tolist()
+    x = t.episode_successes.astype(float)
+    ref = [x[max(0, k - 2) : k + 1].mean() for k in range(6)]
+    assert c.mazes[0].transfer_success_rate == pytest.approx(ref, abs=1e-15)
 
 
 def test_collision_exactly_at_radius():
@@ -141,5 +191,7 @@ def test_bad_params():
         QParams(distance_edges=(0.7, 0.35))
     with pytest.raises(InputError):
         QParams(alpha=0.0)
+    with pytest.raises(InputError, match="geodesic, euclidean"):
+        QParams(progress="manhattan")
     with pytest.raises(InputError, match="shape"):
         train(maze("maze1"), QParams(episodes=1), seed=0, q_init=np.zeros((3, 3)))

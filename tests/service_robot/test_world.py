@@ -259,3 +259,13 @@ def test_missing_pgm_and_invalid_yaml(copy):
     with pytest.raises(InputError, match="unknown key 'floors'; valid: name, note, map") as err:
         load_world(copy)
     assert err.value.line == 3
+
+
+def test_a_bare_ros_map_is_a_world_without_rooms(tmp_path):
+    from airis.core.occupancy_grid import grid_from_rectangles, write_map
+
+    grid = grid_from_rectangles((3.0, 2.0), 0.05, [(1.0, 0.0, 1.2, 1.5)])
+    path = write_map(tmp_path / "lab.yaml", grid)
+    w = load_world(path)
+    assert w.name == "lab" and w.rooms == () and w.places == ()
+    assert (w.grid.occupancy == grid.occupancy).all()

@@ -42,6 +42,16 @@ One filter update (:meth:`Amcl.update`), as ``amcl_node``'s ``laserReceived``:
 
    clipped to [min_particles, max_particles] and ``max_particles`` for ``k <= 1``;
    ``z = kld_z`` enters as is (ROS's 0.99; see :func:`kld_limit`).
+**Extensions beyond ROS** (ours; every default above is ROS's, each is off by default):
+``recovery_average="mean"`` drops ROS's ``/ M`` (Probabilistic Robotics Table 8.3);
+``recovery_reset=False`` keeps the averages after an injection (Table 8.3's Augmented MCL:
+injection goes on while ``w_fast < w_slow``); ``recovery_max_share`` caps ``w_diff``;
+``recovery_injection="scan"`` draws each injected pose as the best, by the current scan's
+product-model score, of ``injection_candidates`` uniform free-cell poses (sensor
+resetting, Lenser & Veloso 2000); ``global_candidates = K > 1`` lets the first scan after
+:meth:`Amcl.init_uniform` pick the cloud, the best ``max_particles`` of ``K ·
+max_particles`` uniform poses by the same score.
+
 5. Estimate (:meth:`Amcl.estimate`): particles are clustered as ROS does (occupied
    histogram bins joined with their 26 neighbours; here also across the ±180° yaw seam) and
    the heaviest cluster gives the pose: weighted mean x, y and the circular mean of yaw.
@@ -76,7 +86,9 @@ from airis.errors import InputError
 
 __all__ = [
     "BIN_SIZE",
+    "INJECTIONS",
     "ODOM_MODELS",
+    "RECOVERY_AVERAGES",
     "Amcl",
     "AmclParams",
     "Estimate",
@@ -87,6 +99,10 @@ __all__ = [
 ]
 
 ODOM_MODELS = ("omni", "diff")
+#: how the running averages' sample mean is formed (``"ros"``: Σ w̄ p / M; ``"mean"``: Σ w̄ p)
+RECOVERY_AVERAGES = ("ros", "mean")
+#: where injected random poses come from (``"uniform"``: ROS; ``"scan"``: ours)
+INJECTIONS = ("uniform", "scan")
 #: ROS pf_kdtree's histogram cell (x [m], y [m], yaw [rad]) for KLD sampling and clustering
 BIN_SIZE = (0.5, 0.5, math.radians(10.0))
 _YAW_BINS = 36
@@ -116,6 +132,23 @@ class AmclParams:
             after each injection, one drop of the mean likelihood from A to a injects at
             most α_fast · (1 − a/A) of the cloud: in the tests' room 0.1 recovered 2 of 6
             seeded kidnaps within 105 updates, 0.5 all six.
+        recovery_average: the sample mean the averages follow: ``"ros"`` (Σ w̄_i p_i / M,
+            ROS) or ``"mean"`` (Σ w̄_i p_i, Probabilistic Robotics Table 8.3; ours).
+        recovery_reset: restart both averages after an injection (ROS: True). False is
+            Table 8.3's Augmented MCL: injection goes on while w_fast < w_slow (ours).
+        recovery_injection: ``"uniform"`` (ROS: free cell, uniform yaw) or ``"scan"``
+            (ours, sensor-resetting style, Lenser & Veloso 2000): draw
+            ``injection_candidates`` × as many uniform poses, score them with the
+            current scan by the product model (Σ log p, sharper than the cube sum) and
+            keep the best-scoring ones.
+        recovery_max_share: the most of a resampled cloud injected at once (1.0: ROS, no
+            cap; ours e.g. 0.1, so that a brief drop, as a person walking through the scan
+            makes, cannot replace most of a well-placed cloud).
+        injection_candidates: candidates per injected pose of ``"scan"`` (10).
+        global_candidates: ``1`` (ROS): :meth:`Amcl.init_uniform` draws ``max_particles``
+            uniform poses. ``K > 1`` (ours, sensor resetting at the start): the first scan
+            picks the cloud, the ``max_particles`` best of ``K · max_particles`` uniform
+            poses by the product-model score (then weighted by the model as usual).
         odom_model: ``"omni"`` (the omni base's; ROS default ``"diff"``) or ``"diff"``.
         odom_alpha1: rotation noise from rotation (0.2).
         odom_alpha2: rotation noise from translation (0.2).
@@ -129,7 +162,8 @@ class AmclParams:
         laser_likelihood_max_dist: cap of the distance field [m] (2.0).
         laser_range_max: max-range readings at or beyond, skipped [m] (URG-04LX 5.6).
         laser_range_min: readings below are no returns [m] (URG-04LX 0.02).
-        laser_combine: ``"ros"`` (1 + Σ p³) or ``"product"`` (Σ log p).
+        laser_combine: ``"ros"`` (1 + Σ p³, ROS ``likelihood_field``) or ``"product"``
+            (Σ log p, the textbook field; ROS ``likelihood_field_prob`` without beam skip).
         sensor_offset: T_base_laser (x, y, yaw) [m, m, rad].
     """
 
@@ -142,6 +176,12 @@ class AmclParams:
     resample_interval: int = 1
     recovery_alpha_slow: float = 0.0
     recovery_alpha_fast: float = 0.0
+    recovery_average: Literal["ros", "mean"] = "ros"
+    recovery_reset: bool = True
+    recovery_injection: Literal["uniform", "scan"] = "uniform"
+    recovery_max_share: float = 1.0
+    injection_candidates: int = 10
+    global_candidates: int = 1
     odom_model: Literal["omni", "diff"] = "omni"
     odom_alpha1: float = 0.2
     odom_alpha2: float = 0.2
@@ -168,6 +208,13 @@ class AmclParams:
         require_int("resample_interval", self.resample_interval, lo=1)
         require_finite("recovery_alpha_slow", self.recovery_alpha_slow, lo=0.0, hi=1.0)
         require_finite("recovery_alpha_fast", self.recovery_alpha_fast, lo=0.0, hi=1.0)
+        require_choice("recovery_average", self.recovery_average, RECOVERY_AVERAGES)
+        if not isinstance(self.recovery_reset, bool):
+            raise InputError("must be true or false", param="recovery_reset")
+        require_choice("recovery_injection", self.recovery_injection, INJECTIONS)
+        require_finite("recovery_max_share", self.recovery_max_share, lo=0.0, hi=1.0)
+        require_int("injection_candidates", self.injection_candidates, lo=1, hi=1000)
+        require_int("global_candidates", self.global_candidates, lo=1, hi=1000)
         require_choice("odom_model", self.odom_model, ODOM_MODELS)
         for k in range(1, 6):
             require_finite(f"odom_alpha{k}", getattr(self, f"odom_alpha{k}"), lo=0.0)
@@ -362,6 +409,8 @@ class Amcl:
         self._log_w_slow: float | None = None
         self._log_w_fast: float | None = None
         self._resample_count = 0
+        self._scan: tuple[np.ndarray, np.ndarray] | None = None
+        self._pick_on_scan = False
 
     def _reset(self, particles: np.ndarray) -> None:
         particles[:, 2] = wrap_angle(particles[:, 2])
@@ -370,12 +419,31 @@ class Amcl:
         self._odom = None
         self._log_w_slow = self._log_w_fast = None
         self._resample_count = 0
+        self._pick_on_scan = False
 
     def random_poses(self, n: int) -> np.ndarray:
         """``n`` poses at free cells' centres with uniform yaw (ROS's uniform generator)."""
         i = self.rng.integers(0, self._free_xy.shape[0], n)
         yaw = self.rng.uniform(-math.pi, math.pi, n)
         return np.column_stack([self._free_xy[i], yaw])
+
+    def injected_poses(self, n: int) -> np.ndarray:
+        """``n`` recovery poses: :meth:`random_poses` (``"uniform"``) or, with ``"scan"``,
+        the ``n`` best of ``injection_candidates · n`` random poses under the last scan's
+        product-model log likelihood (ties broken by draw order)."""
+        prm = self.params
+        if prm.recovery_injection == "uniform" or self._scan is None:
+            return self.random_poses(n)
+        return self._best_of(self.random_poses(n * prm.injection_candidates), *self._scan, n)
+
+    def _best_of(self, cand: np.ndarray, ranges, angles, n: int) -> np.ndarray:
+        """The ``n`` candidates of the highest product-model score for the scan."""
+        prm = self.params
+        ll = self.field.log_likelihood(
+            cand, ranges, angles, max_beams=prm.laser_max_beams,
+            sensor_offset=prm.sensor_offset, combine="product",
+        )  # fmt: skip
+        return np.ascontiguousarray(cand[np.argsort(-ll, kind="stable")[:n]])
 
     def init_gaussian(self, pose, cov) -> None:
         """A fresh cloud of ``max_particles`` drawn from N(pose, cov).
@@ -397,6 +465,7 @@ class Amcl:
     def init_uniform(self) -> None:
         """Global localisation: ``max_particles`` random poses over the free cells."""
         self._reset(self.random_poses(self.params.max_particles))
+        self._pick_on_scan = self.params.global_candidates > 1
 
     def update(self, odom_pose, ranges: np.ndarray, angles: np.ndarray) -> bool:
         """One scan with its odometry pose; returns whether the filter updated.
@@ -423,6 +492,12 @@ class Amcl:
                 self.particles, self._odom, odom, prm.alphas, prm.odom_model, self.rng
             )
         self._odom = odom.copy()
+        if self._pick_on_scan:  # global_candidates > 1: the first scan picks the cloud
+            self._pick_on_scan = False
+            self.particles = self._best_of(
+                self.random_poses(prm.max_particles * prm.global_candidates),
+                ranges, angles, prm.max_particles,
+            )  # fmt: skip
         self._sensor_update(ranges, angles)
         self._resample_count += 1
         if self._resample_count % prm.resample_interval == 0:
@@ -431,6 +506,7 @@ class Amcl:
 
     def _sensor_update(self, ranges, angles) -> None:
         prm = self.params
+        self._scan = (ranges, angles)
         ll = self.field.log_likelihood(
             self.particles,
             ranges,
@@ -445,15 +521,19 @@ class Amcl:
         w = np.exp(logw - top)
         total = float(w.sum())
         self.weights = w / total
-        log_avg = top + math.log(total) - math.log(w.size)  # log(Σ w̄_i p_i / M), as ROS
+        log_avg = top + math.log(total)  # log(Σ w̄_i p_i)
+        if prm.recovery_average == "ros":
+            log_avg -= math.log(w.size)  # / M, as ROS
         self._log_w_slow = _running(self._log_w_slow, log_avg, prm.recovery_alpha_slow)
         self._log_w_fast = _running(self._log_w_fast, log_avg, prm.recovery_alpha_fast)
 
     def w_diff(self) -> float:
-        """The random-pose share of the next resampling, max(0, 1 − w_fast / w_slow)."""
+        """The random-pose share of the next resampling, max(0, 1 − w_fast / w_slow),
+        capped at ``recovery_max_share``."""
         if self._log_w_slow is None or self._log_w_fast is None:
             return 0.0
-        return max(0.0, 1.0 - math.exp(self._log_w_fast - self._log_w_slow))
+        w = max(0.0, 1.0 - math.exp(self._log_w_fast - self._log_w_slow))
+        return min(w, self.params.recovery_max_share)
 
     def _resample(self) -> None:
         prm = self.params
@@ -466,7 +546,7 @@ class Amcl:
         new = self.particles[idx[self.rng.permutation(n_max)]]
         inject = self.rng.random(n_max) < w_diff
         if inject.any():
-            new[inject] = self.random_poses(int(inject.sum()))
+            new[inject] = self.injected_poses(int(inject.sum()))
         # KLD: the first count n with n > n(k_n)
         ids = _bin_ids(_bin_keys(new))
         first = np.zeros(n_max, bool)
@@ -477,7 +557,7 @@ class Amcl:
         n = int(over[0]) + 1 if over.size else n_max
         self.particles = np.ascontiguousarray(new[:n])
         self.weights = np.full(n, 1.0 / n)
-        if w_diff > 0.0:
+        if w_diff > 0.0 and prm.recovery_reset:
             self._log_w_slow = self._log_w_fast = None
 
     def hypotheses(self) -> list[Hypothesis]:

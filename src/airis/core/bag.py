@@ -23,6 +23,10 @@ Conventions:
     * IMU (and GNSS) header stamps must increase strictly in the bag's order; they are
       not sorted.
 
+:func:`write_scan_bag` / :func:`read_scan_bag` do the same for planar scans:
+``sensor_msgs/msg/LaserScan`` with ``nav_msgs/msg/Odometry``, read into the
+:class:`~airis.core.scan_log.ScanLog` of issue 14 (item 5, paper 03's AMCL inputs).
+
 No paper equation is implemented here (issue 11, item 6: user data via rosbags).
 """
 
@@ -30,6 +34,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import math
 import os
 import shutil
 import tempfile
@@ -46,12 +51,16 @@ from airis.errors import InputError
 __all__ = [
     "GNSS_MSGTYPE",
     "IMU_MSGTYPE",
+    "LASERSCAN_MSGTYPE",
+    "ODOMETRY_MSGTYPE",
     "POINTCLOUD2_MSGTYPE",
     "ROSBAGS_INSTALL_HINT",
     "BagData",
     "CloudMessage",
     "read_bag",
+    "read_scan_bag",
     "write_bag",
+    "write_scan_bag",
 ]
 
 logger = logging.getLogger(__name__)
@@ -438,6 +447,36 @@ def _check_increasing(t: np.ndarray, topic: str, what: str, path: Path) -> None:
         raise InputError(f"{topic}: {what} stamps not increasing at message {bad[0] + 2}", path)
 
 
+def _open_reader(path: str | Path) -> tuple[Path, Any]:
+    """``(bag path, opened AnyReader)``: a rosbag2 folder (or a ``.mcap`` / ``.db3`` file in
+    one, read as its folder) or a ROS 1 ``.bag``; one-line errors otherwise."""
+    path = Path(path)
+    _require_rosbags()
+    from rosbags.highlevel import AnyReader
+
+    if not path.exists():
+        raise InputError("bag not found", path)
+    if (
+        path.is_file()
+        and path.suffix in (".mcap", ".db3")
+        and (path.parent / "metadata.yaml").is_file()
+    ):
+        path = path.parent
+    is_ros1 = path.is_file() and path.suffix == ".bag"
+    if not is_ros1 and not (path.is_dir() and (path / "metadata.yaml").is_file()):
+        raise InputError(
+            "not a ros bag (expected a rosbag2 folder with metadata.yaml or a ros 1 .bag file)",
+            path,
+        )
+    try:
+        reader = AnyReader([path], default_typestore=_typestore(False))
+        reader.open()
+    except Exception as exc:  # rosbags raises several unrelated error types
+        msg = " ".join(str(exc).split()) or type(exc).__name__
+        raise InputError(f"not a readable ros bag: {msg[:160]}", path) from None
+    return path, reader
+
+
 def read_bag(
     path: str | Path,
     topics: Mapping[str, str] | Sequence[str] | None = None,
@@ -466,24 +505,7 @@ def read_bag(
             the bag's topics), a topic of the wrong or an unsupported message type, a
             PointCloud2 without x/y/z, IMU or GNSS stamps not increasing.
     """
-    path = Path(path)
-    _require_rosbags()
-    from rosbags.highlevel import AnyReader
-
-    if not path.exists():
-        raise InputError("bag not found", path)
-    is_ros1 = path.is_file() and path.suffix == ".bag"
-    if not is_ros1 and not (path.is_dir() and (path / "metadata.yaml").is_file()):
-        raise InputError(
-            "not a ros bag (expected a rosbag2 folder with metadata.yaml or a ros 1 .bag file)",
-            path,
-        )
-    try:
-        reader = AnyReader([path], default_typestore=_typestore(False))
-        reader.open()
-    except Exception as exc:  # rosbags raises several unrelated error types
-        msg = " ".join(str(exc).split()) or type(exc).__name__
-        raise InputError(f"not a readable ros bag: {msg[:160]}", path) from None
+    path, reader = _open_reader(path)
     roles: dict[str, str] | None = None
     if topics is not None or required is not None or optional is not None:
         roles = {}
@@ -577,3 +599,253 @@ def _read(reader: Any, path: Path, roles: dict[str, str] | None) -> BagData:
         data.gnss[topic] = GnssFixes(a[:, 0].copy(), a[:, 1:4].copy(), a[:, 4:7].copy())
     logger.debug("read %s from %s", wanted, path)
     return data
+
+
+# --------------------------------------------------------------------------- planar scans
+
+LASERSCAN_MSGTYPE = "sensor_msgs/msg/LaserScan"
+ODOMETRY_MSGTYPE = "nav_msgs/msg/Odometry"
+
+
+def _yaw_of(q: Any) -> float:
+    """Yaw [rad] of a quaternion message (x, y, z, w), the z-y-x convention's first angle."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def write_scan_bag(
+    path: str | Path,
+    t: np.ndarray,
+    ranges: np.ndarray,
+    odom_t: np.ndarray,
+    odom: np.ndarray,
+    *,
+    angle_min: float,
+    angle_increment: float,
+    range_min: float = 0.02,
+    range_max: float = 5.6,
+    scan_topic: str = "/scan",
+    odom_topic: str = "/odom",
+    storage: Literal["mcap", "sqlite3", "ros1"] = "mcap",
+) -> Path:
+    """Write ``sensor_msgs/LaserScan`` and ``nav_msgs/Odometry`` messages as a ROS bag,
+    atomically (for tests and the simulator; log time = header stamp).
+
+    Args:
+        path: the rosbag2 folder (or ROS 1 ``.bag`` file for ``storage="ros1"``).
+        t: (T,) scan stamps [s].
+        ranges: (T, N) ranges [m] (``inf`` allowed: written as is, as ROS drivers do).
+        odom_t: (K,) odometry stamps [s].
+        odom: (K, 3) odometry poses (x, y, yaw) [m, m, rad] (frame ``odom``, child
+            ``base_link``; yaw as a z-axis quaternion).
+        angle_min: bearing of beam 0 [rad].
+        angle_increment: bearing step [rad].
+        range_min: the message's range_min [m].
+        range_max: the message's range_max [m].
+        scan_topic: the LaserScan topic.
+        odom_topic: the Odometry topic.
+        storage: ``"mcap"``, ``"sqlite3"`` or ``"ros1"``.
+
+    Returns:
+        ``path``; a failure leaves nothing there.
+    """
+    _require_rosbags()
+    from rosbags.rosbag1 import Writer as Writer1
+    from rosbags.rosbag2 import StoragePlugin
+    from rosbags.rosbag2 import Writer as Writer2
+
+    if storage not in {"mcap", "sqlite3", "ros1"}:
+        raise ValueError(f"storage must be mcap, sqlite3 or ros1, got {storage!r}")
+    ros1 = storage == "ros1"
+    msgs = _Msgs(ros1)
+    types = msgs.store.types
+    laser_t, odom_cls = types[LASERSCAN_MSGTYPE], types[ODOMETRY_MSGTYPE]
+    pose_cov_t = types["geometry_msgs/msg/PoseWithCovariance"]
+    twist_cov_t = types["geometry_msgs/msg/TwistWithCovariance"]
+    pose_t, point_t = types["geometry_msgs/msg/Pose"], types["geometry_msgs/msg/Point"]
+    twist_t = types["geometry_msgs/msg/Twist"]
+    t = np.asarray(t, float).reshape(-1)
+    ranges = np.asarray(ranges, float)
+    odom_t = np.asarray(odom_t, float).reshape(-1)
+    odom = np.asarray(odom, float)
+    if ranges.shape[0] != t.size or odom.shape != (odom_t.size, 3):
+        raise ValueError(f"shapes differ: t {t.shape} ranges {ranges.shape}, "
+                         f"odom_t {odom_t.shape} odom {odom.shape}")  # fmt: skip
+    n = ranges.shape[1]
+
+    def scan(k):
+        return laser_t(
+            header=msgs.header(t[k], "laser"),
+            angle_min=float(angle_min),
+            angle_max=float(angle_min + (n - 1) * angle_increment),
+            angle_increment=float(angle_increment),
+            time_increment=0.0,
+            scan_time=0.1,
+            range_min=float(range_min),
+            range_max=float(range_max),
+            ranges=ranges[k].astype(np.float32),
+            intensities=np.zeros(0, np.float32),
+        )
+
+    def od(k):
+        x, y, yaw = (float(v) for v in odom[k])
+        q = msgs.Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw))
+        zero = msgs.Vector3(x=0.0, y=0.0, z=0.0)
+        return odom_cls(
+            header=msgs.header(odom_t[k], "odom"),
+            child_frame_id="base_link",
+            pose=pose_cov_t(pose=pose_t(position=point_t(x=x, y=y, z=0.0), orientation=q),
+                            covariance=np.zeros(36)),
+            twist=twist_cov_t(twist=twist_t(linear=zero, angular=zero), covariance=np.zeros(36)),
+        )  # fmt: skip
+
+    queue = [(_ns(tk), 0, k, scan_topic, LASERSCAN_MSGTYPE, scan) for k, tk in enumerate(t)]
+    queue += [(_ns(tk), 1, k, odom_topic, ODOMETRY_MSGTYPE, od) for k, tk in enumerate(odom_t)]
+    queue.sort(key=lambda q: (q[0], q[1], q[2]))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmpdir = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    target = tmpdir / path.name
+    try:
+        if ros1:
+            writer: Any = Writer1(target)
+        else:
+            plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+            writer = Writer2(target, version=9, storage_plugin=plugin)
+        with writer:
+            conns: dict[str, Any] = {}
+            for ns, _, k, topic, msgtype, build in queue:
+                if topic not in conns:
+                    conns[topic] = writer.add_connection(topic, msgtype, typestore=msgs.store)
+                writer.write(conns[topic], ns, msgs.serialize(build(k), msgtype))
+        _replace(target, path)
+    finally:
+        shutil.rmtree(tmpdir, ignore_errors=True)
+    return path
+
+
+def _pick_topic(available: dict[str, str], topic: str | None, msgtype: str, path: Path) -> str:
+    if topic is not None:
+        if topic not in available:
+            raise InputError(
+                f"topic {topic} not in the bag; it has: {_topic_list(available) or 'no topics'}",
+                path,
+            )
+        if available[topic] != msgtype:
+            raise InputError(f"topic {topic} is {available[topic]}, expected {msgtype}", path)
+        return topic
+    found = sorted(name for name, m in available.items() if m == msgtype)
+    if len(found) != 1:
+        what = "no" if not found else "several"
+        raise InputError(
+            f"{what} {msgtype} topics; name one (the bag has: "
+            f"{_topic_list(available) or 'no topics'})",
+            path,
+        )
+    return found[0]
+
+
+def read_scan_bag(
+    path: str | Path,
+    *,
+    scan_topic: str | None = None,
+    odom_topic: str | None = None,
+    range_min: float | None = None,
+    range_max: float | None = None,
+):
+    """Read ``sensor_msgs/LaserScan`` and ``nav_msgs/Odometry`` into a
+    :class:`~airis.core.scan_log.ScanLog`.
+
+    Conventions: scans ordered by header stamp (equal stamps: an InputError); bearings
+    ``angle_min + k · angle_increment`` of the first scan (every scan must have the same
+    beam count); a range that is non-finite or outside the message's [range_min,
+    range_max] (narrowed by the ``range_min``/``range_max`` arguments when given) is
+    ``np.inf``; the odometry pose at each scan stamp is linearly interpolated between
+    the two nearest odometry stamps (yaw, from the quaternion, unwrapped first); scans
+    before the first or after the last odometry stamp are dropped (logged).
+
+    Args:
+        path: a rosbag2 folder (MCAP or sqlite3) or a ROS 1 ``.bag`` file.
+        scan_topic: the LaserScan topic (None: the bag's only one).
+        odom_topic: the Odometry topic (None: the bag's only one).
+        range_min: a tighter lower range limit [m] (e.g. the URG-04LX's 0.02).
+        range_max: a tighter upper range limit [m] (e.g. 5.6).
+
+    Raises:
+        InputError: not a bag; a missing topic, none or several of a type (listing the
+            bag's topics); a topic of the wrong type; no odometry covering any scan;
+            beam counts that differ; repeated scan stamps.
+    """
+    from airis.core.scan_log import ScanLog
+
+    path, reader = _open_reader(path)
+    scans: list[tuple[float, np.ndarray, float, float, float, float]] = []
+    odo: list[tuple[float, float, float, float]] = []
+    try:
+        available = {c.topic: c.msgtype for c in reader.connections}
+        st = _pick_topic(available, scan_topic, LASERSCAN_MSGTYPE, path)
+        ot = _pick_topic(available, odom_topic, ODOMETRY_MSGTYPE, path)
+        conns = [c for c in reader.connections if c.topic in (st, ot)]
+        for conn, _, raw in reader.messages(connections=conns):
+            try:
+                msg = reader.deserialize(raw, conn.msgtype)
+            except Exception as exc:
+                raise InputError(f"{conn.topic}: cannot decode message: {exc}", path) from None
+            stamp = _stamp(msg.header)
+            if conn.topic == st:
+                r = np.asarray(msg.ranges, dtype=float)
+                lo, hi = float(msg.range_min), float(msg.range_max)
+                scans.append((stamp, r, float(msg.angle_min), float(msg.angle_increment), lo, hi))
+            else:
+                p = msg.pose.pose
+                odo.append((stamp, p.position.x, p.position.y, _yaw_of(p.orientation)))
+    except InputError:
+        raise
+    except Exception as exc:
+        if not type(exc).__module__.startswith("rosbags") and not isinstance(
+            exc, (EOFError, OSError, KeyError, IndexError, ValueError)
+        ):
+            raise
+        msg = " ".join(str(exc).split()) or type(exc).__name__
+        raise InputError(f"corrupt ros bag: {msg[:160]}", path) from None
+    finally:
+        reader.close()
+    if not scans:
+        raise InputError(f"topic {st} holds no LaserScan message", path)
+    if not odo:
+        raise InputError(f"topic {ot} holds no Odometry message", path)
+    scans.sort(key=lambda s: s[0])
+    n = scans[0][1].size
+    if n < 2:
+        raise InputError(f"{st}: a scan needs at least 2 beams, got {n}", path)
+    for k, s in enumerate(scans):
+        if s[1].size != n:
+            raise InputError(f"{st}: scan {k + 1} has {s[1].size} beams, the first {n}", path)
+        if k and not s[0] > scans[k - 1][0]:
+            raise InputError(f"{st}: scan {k + 1} repeats the stamp {s[0]:.9f} s", path)
+    o = np.array(sorted(odo), dtype=float)
+    keep = np.concatenate(([True], np.diff(o[:, 0]) > 0.0))  # drop repeated odometry stamps
+    o = o[keep]
+    t = np.array([s[0] for s in scans])
+    inside = (t >= o[0, 0]) & (t <= o[-1, 0])
+    if not inside.any():
+        raise InputError(
+            f"no scan lies within the odometry stamps [{o[0, 0]:.3f}, {o[-1, 0]:.3f}] s", path
+        )
+    if not inside.all():
+        logger.info("%s: %d scans outside the odometry time span dropped", path, (~inside).sum())
+    idx = np.flatnonzero(inside)
+    yaw = np.unwrap(o[:, 3])
+    odom = np.column_stack([np.interp(t[idx], o[:, 0], o[:, c]) for c in (1, 2)] +
+                           [np.interp(t[idx], o[:, 0], yaw)])  # fmt: skip
+    odom[:, 2] = (odom[:, 2] + math.pi) % (2.0 * math.pi) - math.pi
+    ranges = np.empty((idx.size, n))
+    for row, k in enumerate(idx):
+        r, _, _, lo, hi = scans[k][1:]
+        lo = lo if range_min is None else max(lo, float(range_min))
+        hi = hi if range_max is None else min(hi, float(range_max))
+        with np.errstate(invalid="ignore"):
+            bad = ~np.isfinite(r) | (r < lo) | (r > hi)
+        ranges[row] = np.where(bad, np.inf, r)
+    a0, da = scans[0][2], scans[0][3]
+    angles = a0 + da * np.arange(n)
+    return ScanLog(np.ascontiguousarray(t[idx]), np.ascontiguousarray(odom), ranges, angles)

@@ -161,7 +161,7 @@ class Arm:
     mount_xy: tuple[float, float] = DEFAULT_MOUNT_XY
     position_tol: float = 1e-9
     axis_tol: float = 1e-9
-    starts: int = 12
+    starts: int = 50
     max_iterations: int = 200
 
     def __post_init__(self) -> None:
@@ -241,7 +241,8 @@ class Arm:
             raise_unreachable: raise instead of returning ``reachable=False``.
 
         Returns:
-            The :class:`IKResult` (the best start's, when none reaches the target).
+            The :class:`IKResult` (the best start's, when none reaches the target; the
+            first start, unsolved, when the target lies beyond :attr:`reach`).
 
         Raises:
             InputError: a malformed target, axis or start.

@@ -5,8 +5,13 @@ The paper has no people model; ours: each person is a disc of ``radius`` (0.25 m
 walks at a constant ``speed`` (0.8 m/s) along an 8-connected grid route (the A* of
 :func:`airis.core.grid_search.grid_search`) to a goal drawn at random (seeded) from the
 free space it can reach, at least ``min_goal_distance`` away; at the goal it draws the
-next one. People neither see the robot nor each other (they are the obstacles the robot
-must avoid). :meth:`WalkingPeople.circles` gives (K, 3) rows x, y, radius, the
+next one. People do not see each other; they see the robot only as much as a person
+stepping aside does (``yield_gap``, ours): a step that would bring a person closer than
+``yield_gap`` to a robot disc passed to :meth:`WalkingPeople.step` while closing in is not
+taken (the person waits), and after ``reroute_after`` seconds of waiting the person walks
+off to a new goal. A collision is then the robot's doing (it drove into someone), as
+in a real home where people step aside for a slow robot; ``yield_gap=0`` gives blind
+walkers. :meth:`WalkingPeople.circles` gives (K, 3) rows x, y, radius, the
 ``circles`` that :func:`airis.core.lidar2d.cast` accepts.
 
 **Free space.** A cell is walkable when its centre is at least ``radius + √2·res`` from
@@ -53,16 +58,23 @@ class PeopleParams:
         speed: walking speed [m/s].
         min_goal_distance: a new goal is drawn at least this far away when the reachable
             free space allows [m].
+        yield_gap: a person does not close in on a robot disc nearer than this [m]
+            (0: blind walkers).
+        reroute_after: a person who waited this long for a robot draws a new goal [s].
     """
 
     radius: float = 0.25
     speed: float = 0.8
     min_goal_distance: float = 2.0
+    yield_gap: float = 0.3
+    reroute_after: float = 3.0
 
     def __post_init__(self) -> None:
         require_finite("people.radius", self.radius, lo=0.0, lo_open=True)
         require_finite("people.speed", self.speed, lo=0.0)
         require_finite("people.min_goal_distance", self.min_goal_distance, lo=0.0)
+        require_finite("people.yield_gap", self.yield_gap, lo=0.0)
+        require_finite("people.reroute_after", self.reroute_after, lo=0.0, lo_open=True)
 
 
 def walkable_mask(grid, radius: float) -> np.ndarray:
@@ -128,6 +140,7 @@ class WalkingPeople:
         self._routes: list[np.ndarray] = []
         self._legs = np.zeros(n, np.int64)
         self.goals = np.zeros((n, 2))
+        self._waited = np.zeros(n)
         for i in range(n):
             self._routes.append(np.zeros((0, 2)))
             self._new_goal(i, tuple(self._start_cells[i]))
@@ -145,6 +158,11 @@ class WalkingPeople:
     def _new_goal(self, i: int, cell: tuple[int, int]) -> None:
         """Draw a reachable goal for person ``i`` standing on ``cell`` and route to it."""
         ix, iy = int(cell[0]), int(cell[1])
+        h, w = self._labels.shape
+        if not (0 <= ix < w and 0 <= iy < h and self._labels[iy, ix]):
+            # stopped between two walkable centres (a yielding wait): the nearest one
+            k = int(np.argmin(np.hypot(*(self._centres - self.positions[i]).T)))
+            ix, iy = int(self._cells[k, 0]), int(self._cells[k, 1])
         label = self._labels[iy, ix]
         same = np.flatnonzero(self._labels[self._cells[:, 1], self._cells[:, 0]] == label)
         here = self._centres[same]
@@ -160,12 +178,17 @@ class WalkingPeople:
         self._legs[i] = 1
         self.goals[i] = route[-1]
 
-    def step(self, dt: float) -> None:
-        """Walk everyone ``dt`` [s] along their routes at ``speed`` (new goals on arrival)."""
+    def step(self, dt: float, robots: ArrayLike | None = None) -> None:
+        """Walk everyone ``dt`` [s] along their routes at ``speed`` (new goals on arrival),
+        yielding to the ``robots``, (M, 3) discs x, y, radius [m] (module docstring)."""
         dt = require_finite("dt", dt, lo=0.0, lo_open=True)
+        discs = np.zeros((0, 3)) if robots is None else np.asarray(robots, float).reshape(-1, 3)
+        if not np.isfinite(discs).all():
+            raise InputError("must be finite (M, 3) discs", param="robots")
         before = self.positions.copy()
         for i in range(self.count):
             left = self.params.speed * dt
+            start = self.positions[i].copy()
             for _ in range(10_000):  # legs walked this step (bounded for safety)
                 if left <= 0.0:
                     break
@@ -184,4 +207,20 @@ class WalkingPeople:
                 self.positions[i] = route[k].copy()
                 left -= dist
                 self._legs[i] = k + 1
+            if discs.size and self.params.yield_gap > 0.0 and self._blocked(i, start, discs):
+                self.positions[i] = start  # wait for the robot
+                self._waited[i] += dt
+                if self._waited[i] >= self.params.reroute_after:
+                    self._waited[i] = 0.0
+                    cell = self.grid.world_to_cell(start)
+                    self._new_goal(i, (int(cell[0]), int(cell[1])))
+            else:
+                self._waited[i] = 0.0
         self.velocities = (self.positions - before) / dt
+
+    def _blocked(self, i: int, start: np.ndarray, discs: np.ndarray) -> bool:
+        """Whether person ``i``'s step from ``start`` closes in on a robot within the gap."""
+        r = self.params.radius + discs[:, 2]
+        old = np.hypot(*(discs[:, :2] - start).T) - r
+        new = np.hypot(*(discs[:, :2] - self.positions[i]).T) - r
+        return bool(((new < self.params.yield_gap) & (new < old)).any())

@@ -36,7 +36,15 @@ occupied squares of the nearby window measured exactly. A forward step is shorte
 **Reward** (per step, in this order): ``goal_reward`` and the episode ends when the
 centre is within ``goal_radius`` of the goal; ``collision_reward`` and the episode ends on
 a collision (the robot stays where it was); otherwise ``step_reward`` +
-``progress_gain`` · (d_before − d_after), d the Euclidean distance to the goal [m].
+``progress_gain`` · (d_before − d_after), d the distance to the goal [m]: by default
+(``progress="geodesic"``, ours) the shortest collision-free route on the grid
+(:func:`geodesic_field`: Dijkstra over the cells where the disc fits), else the straight
+line (``euclidean``, the first version's). The route distance is the environment's (the
+reward), never the agent's: the state stays mapless, lidar and goal only, as the paper's
+"mapless motion planner". It is a potential-based shaping (Ng et al. 1999: the optimal
+policy is unchanged), and it matters: the straight-line progress punishes every detour, and
+maze 3's second corridor leads 6 m away from the goal, so with it maze 3 was never learnt
+(1 success in 300 episodes, seed 1) and maze 2 only with transfer.
 
 **Learning.** Q(s, a) ← Q(s, a) + α [r + γ max_a' Q(s', a') − Q(s, a)] (Watkins; the max
 term is dropped at a terminal step: :func:`q_update`). ε-greedy: ε_k = max(ε_min,
@@ -44,6 +52,14 @@ term is dropped at a terminal step: :func:`q_update`). ε-greedy: ε_k = max(ε_
 Every episode starts at the maze's start pose and lasts at most ``max_steps`` steps.
 Transfer (Fig. 12's second and third mazes) starts from a copy of the previous table: the
 state space does not depend on the maze, so the table is reused as is.
+
+**Fig. 12** (:func:`fig12_curves`, ours: the paper shows trajectories, not curves): per
+maze, the windowed success rate and the return per episode, with and without transfer.
+Measured with the defaults (seeds 1, 2, 3; episodes until the 20-episode success rate
+reaches 30 %, transfer vs scratch): maze 1 69/64/65; maze 2 102/145, 80/136, 82/121;
+maze 3 144/261, 152/186, 212/214. Maze 3's greedy policy after 300 episodes still loops in
+its third corridor for most seeds (state aliasing); ``goal_distance_edges=(2, 4, 6)`` makes
+it reach the goal (3 of 3 seeds) but then transfer no longer speeds maze 3 up.
 
 Example:
     >>> from airis.service_robot.mazes import maze
@@ -63,19 +79,24 @@ from typing import NamedTuple
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
-from airis.core.checks import require_finite, require_int, require_seed
+from airis.core.checks import require_choice, require_finite, require_int, require_seed
 from airis.core.lidar2d import LidarModel, cast, occupied_mask
 from airis.errors import InputError
 
 __all__ = [
     "ACTIONS",
+    "PROGRESS_KINDS",
     "Curriculum",
+    "CurriculumJob",
     "DiscCollider",
+    "Fig12Curves",
+    "MazeCurves",
     "QParams",
     "Rollout",
     "Training",
     "discretise",
     "episodes_to_rate",
+    "geodesic_field",
     "greedy_rollout",
     "q_update",
     "run_curriculum",
@@ -86,6 +107,8 @@ log = logging.getLogger(__name__)
 
 #: action names by index
 ACTIONS = ("forward", "left", "right")
+#: how the shaping reward measures progress (:class:`QParams`.progress)
+PROGRESS_KINDS = ("geodesic", "euclidean")
 
 
 def _edges(name: str, values) -> tuple[float, ...]:
@@ -117,6 +140,8 @@ class QParams:
         collision_reward: reward on a collision.
         step_reward: reward of every other step (a cost: negative).
         progress_gain: shaping reward per metre of progress towards the goal [1/m].
+        progress: the distance the progress is measured in: ``geodesic`` (default, the
+            shortest collision-free route on the grid) or ``euclidean`` (straight line).
         alpha: learning rate α.
         gamma: discount γ.
         epsilon: ε in the first episode.
@@ -141,6 +166,7 @@ class QParams:
     collision_reward: float = -100.0
     step_reward: float = -0.1
     progress_gain: float = 2.0
+    progress: str = "geodesic"
     alpha: float = 0.2
     gamma: float = 0.98
     epsilon: float = 1.0
@@ -170,6 +196,7 @@ class QParams:
             raise InputError("needs at least one edge", param="distance_edges")
         require_int("bearing_bins", self.bearing_bins, lo=1, hi=64)
         require_finite("goal_radius", self.goal_radius, lo=0.0, lo_open=True)
+        require_choice("progress", self.progress, PROGRESS_KINDS)
         for name in ("goal_reward", "collision_reward", "step_reward", "progress_gain"):
             require_finite(name, getattr(self, name))
         require_finite("alpha", self.alpha, lo=0.0, hi=1.0, lo_open=True)
@@ -254,6 +281,54 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def geodesic_field(grid, goal, radius: float) -> np.ndarray:
+    """Shortest-route distance [m] from every cell to the goal, (H, W) rows y-up.
+
+    Dijkstra (8-connected, steps res and √2 · res) over the cells whose centre is more
+    than ``radius`` from every occupied cell centre (the disc fits there), from the cell
+    holding ``goal``; every other cell takes its nearest such cell's value plus the
+    distance to it. Cells cut off from the goal take the largest finite value.
+
+    Args:
+        grid: an :class:`~airis.core.occupancy_grid.OccupancyGrid`.
+        goal: goal position (x, y) [m].
+        radius: robot disc radius [m].
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    res = grid.resolution
+    occ = occupied_mask(grid)
+    clear = distance_transform_edt(~occ) * res if occ.any() else np.full(occ.shape, np.inf)
+    ok = clear > radius
+    if not ok.any():
+        raise InputError("the robot fits nowhere in the maze", param="robot_radius")
+    h, w = ok.shape
+    idx = np.arange(h * w).reshape(h, w)
+    ys, xs = np.nonzero(ok)
+    rows, cols, vals = [], [], []
+    for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        ny, nx = ys + dy, xs + dx
+        keep = (ny < h) & (nx >= 0) & (nx < w)
+        keep[keep] = ok[ny[keep], nx[keep]]
+        rows.append(idx[ys[keep], xs[keep]])
+        cols.append(idx[ny[keep], nx[keep]])
+        vals.append(np.full(int(keep.sum()), res * math.hypot(dx, dy)))
+    r, c, v = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+    graph = coo_matrix((v, (r, c)), shape=(h * w, h * w)).tocsr()
+    gx = min(max(math.floor((goal[0] - grid.origin[0]) / res), 0), w - 1)
+    gy = min(max(math.floor((goal[1] - grid.origin[1]) / res), 0), h - 1)
+    if not ok[gy, gx]:  # the nearest cell where the disc fits
+        _, (iy, ix) = distance_transform_edt(~ok, return_indices=True)
+        gy, gx = int(iy[gy, gx]), int(ix[gy, gx])
+    dist = dijkstra(graph, directed=False, indices=int(idx[gy, gx])).reshape(h, w)
+    finite = np.isfinite(dist)
+    dist[~finite] = dist[finite].max()
+    dist[~ok] = np.inf
+    gap, (iy, ix) = distance_transform_edt(~ok, return_indices=True)
+    return np.where(ok, dist, dist[iy, ix] + gap * res)
+
+
 def discretise(ranges: np.ndarray, pose, goal, params: QParams) -> int:
     """The state index of a scan at ``pose`` (x, y, yaw) for ``goal`` (x, y) (module
     docstring: sectors right to left, then bearing, then goal distance)."""
@@ -300,6 +375,19 @@ class _Env:
         self.collider = DiscCollider(maze.grid, params.robot_radius)
         if self.collider.collides(maze.start[:2]):
             raise InputError("start collides with a wall", param="maze.start")
+        self.field = None
+        if params.progress == "geodesic":
+            self.field = geodesic_field(maze.grid, maze.goal, params.robot_radius)
+
+    def goal_distance(self, x: float, y: float) -> float:
+        """Distance to the goal [m] the progress reward is measured in."""
+        g = self.maze.goal
+        if self.field is None:
+            return math.hypot(g[0] - x, g[1] - y)
+        grid = self.maze.grid
+        ix = min(max(math.floor((x - grid.origin[0]) / grid.resolution), 0), grid.width - 1)
+        iy = min(max(math.floor((y - grid.origin[1]) / grid.resolution), 0), grid.height - 1)
+        return float(self.field[iy, ix])
 
     def state(self, pose) -> int:
         scan = cast(self.maze.grid, pose, self.model)
@@ -309,7 +397,7 @@ class _Env:
         """(new pose, reward, terminal, reached, collided)."""
         p, g = self.p, self.maze.goal
         x, y, yaw = pose
-        d0 = math.hypot(g[0] - x, g[1] - y)
+        d0 = self.goal_distance(x, y)
         if a == 0:
             nyaw, ds = yaw, p.step_length
         else:
@@ -318,9 +406,9 @@ class _Env:
         nx, ny = x + ds * math.cos(nyaw), y + ds * math.sin(nyaw)
         if ds > 0.0 and self.collider.collides((nx, ny)):
             return pose, p.collision_reward, True, False, True
-        d1 = math.hypot(g[0] - nx, g[1] - ny)
-        if d1 <= p.goal_radius:
+        if math.hypot(g[0] - nx, g[1] - ny) <= p.goal_radius:
             return (nx, ny, nyaw), p.goal_reward, True, True, False
+        d1 = self.goal_distance(nx, ny)
         return (nx, ny, nyaw), p.step_reward + p.progress_gain * (d0 - d1), False, False, False
 
 
@@ -469,3 +557,110 @@ def run_curriculum(seed: int, params: QParams | None = None) -> Curriculum:
     for m in mazes[1:]:
         scratch[m.name] = train(m, params, seed)
     return Curriculum(transfer, scratch)
+
+
+@dataclass(frozen=True)
+class CurriculumJob:
+    """One seeded Fig. 12 run (picklable, for an executor's ``map``).
+
+    Attributes:
+        seed: the rng seed.
+        params: the :class:`QParams`.
+        window: the moving-average window of the success-rate curves [episodes].
+        rate: the success rate :func:`episodes_to_rate` is measured at.
+    """
+
+    seed: int
+    params: QParams = QParams()
+    window: int = 20
+    rate: float = 0.3
+
+    def __post_init__(self) -> None:
+        require_seed(self.seed)
+        require_int("window", self.window, lo=1)
+        require_finite("rate", self.rate, lo=0.0, hi=1.0)
+
+
+class MazeCurves(NamedTuple):
+    """One maze's learning curves, with and without transfer (JSON-ready lists).
+
+    ``maze1`` has no previous maze: its transfer and scratch runs are the same run.
+
+    Attributes:
+        maze: the maze's name.
+        transfer_success_rate: (episodes,) moving-average (``window``, over the episodes so
+            far at the start) success rate, starting from the previous maze's table.
+        scratch_success_rate: the same, starting from zeros.
+        transfer_return: (episodes,) each episode's undiscounted return, with transfer.
+        scratch_return: the same, from scratch.
+        transfer_episodes_to_rate: :func:`episodes_to_rate` with transfer (None: never).
+        scratch_episodes_to_rate: the same from scratch.
+        transfer_greedy_reached: the greedy policy after training reaches the goal.
+        scratch_greedy_reached: the same from scratch.
+    """
+
+    maze: str
+    transfer_success_rate: list[float]
+    scratch_success_rate: list[float]
+    transfer_return: list[float]
+    scratch_return: list[float]
+    transfer_episodes_to_rate: int | None
+    scratch_episodes_to_rate: int | None
+    transfer_greedy_reached: bool
+    scratch_greedy_reached: bool
+
+
+class Fig12Curves(NamedTuple):
+    """What :func:`fig12_curves` returns: ``seed``, ``window``, ``rate`` and one
+    :class:`MazeCurves` per maze, simplest first."""
+
+    seed: int
+    window: int
+    rate: float
+    mazes: list[MazeCurves]
+
+
+def _running_rate(successes: np.ndarray, window: int) -> list[float]:
+    x = np.asarray(successes, float)
+    c = np.concatenate([[0.0], np.cumsum(x)])
+    k = np.arange(1, x.size + 1)
+    lo = np.maximum(k - window, 0)
+    return ((c[k] - c[lo]) / (k - lo)).tolist()
+
+
+def curriculum_job(job: CurriculumJob) -> Fig12Curves:
+    """Fig. 12's curves for one :class:`CurriculumJob` (top level: picklable)."""
+    c = run_curriculum(job.seed, job.params)
+    out = []
+    for name, tr in c.transfer.items():
+        sc = c.scratch.get(name, tr)
+        out.append(
+            MazeCurves(
+                name,
+                _running_rate(tr.episode_successes, job.window),
+                _running_rate(sc.episode_successes, job.window),
+                tr.episode_returns.tolist(),
+                sc.episode_returns.tolist(),
+                episodes_to_rate(tr.episode_successes, job.rate, job.window),
+                episodes_to_rate(sc.episode_successes, job.rate, job.window),
+                bool(tr.final_reached),
+                bool(sc.final_reached),
+            )
+        )
+    return Fig12Curves(job.seed, job.window, float(job.rate), out)
+
+
+def fig12_curves(
+    seed: int, params: QParams | None = None, *, window: int = 20, rate: float = 0.3
+) -> Fig12Curves:
+    """Fig. 12 recomputed: per maze, success-rate and return curves with and without
+    transfer (:func:`run_curriculum`; five trainings, about 10 s with the defaults on one
+    core).
+
+    Args:
+        seed: the rng seed.
+        params: the :class:`QParams` (defaults when None).
+        window: moving-average window of the success rate [episodes].
+        rate: the success rate the episodes-to-rate figures are measured at.
+    """
+    return curriculum_job(CurriculumJob(seed, params or QParams(), window, rate))

@@ -79,6 +79,7 @@ __all__ = [
     "phonetic_key",
     "similarity",
     "syllables",
+    "world_vocabulary",
 ]
 
 #: The word every sentence to the robot starts with (Sec. 2.2.4).
@@ -503,3 +504,32 @@ def confirm_reply(text: str) -> bool | None:
     if cues["yes"] == 0.0 and cues["no"] == 0.0:
         return None
     return bool(cues["yes"] > cues["no"])
+
+
+def world_vocabulary(world, extra_users: tuple[str, ...] = ()) -> tuple[Vocabulary, dict[str, str]]:
+    """The keywords of a :class:`~airis.service_robot.world.World`: its people (and
+    ``extra_users``) as users, its rooms, objects and places, underscores read as spaces
+    (``living_room`` → "living room").
+
+    Returns:
+        (the :class:`Vocabulary`, phrase → the world's name, for each slot value).
+    """
+    names: dict[str, str] = {}
+
+    def phrases(items) -> tuple[str, ...]:
+        out: dict[str, str] = {}
+        for name in items:
+            phrase = str(name).replace("_", " ").strip()
+            key = " ".join(normalize(phrase))
+            if key and key not in out:
+                out[key] = phrase
+                names.setdefault(phrase, str(name))
+        return tuple(out.values())
+
+    vocab = Vocabulary(
+        users=phrases([*(p.name for p in world.people), *extra_users]),
+        rooms=phrases(r.name for r in world.rooms),
+        objects=phrases(o.name for o in world.objects),
+        places=phrases(p.name for p in world.places),
+    )
+    return vocab, names

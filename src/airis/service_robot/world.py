@@ -555,8 +555,20 @@ def _person(e) -> Person:
 _PARSERS = {"rooms": _room, "places": _place, "objects": _obj, "people": _person}
 
 
+def _is_map_yaml(path: Path) -> bool:
+    """Whether ``path`` reads as a map_server YAML (an ``image:`` key, no ``map:``)."""
+    import re
+
+    try:
+        text = path.read_text(errors="replace")
+    except OSError:
+        return False  # YamlDoc reports it
+    return bool(re.search(r"^image\s*:", text, re.M)) and not re.search(r"^map\s*:", text, re.M)
+
+
 def load_world(name_or_path: str | Path) -> World:
-    """Load a shipped world by name (:data:`WORLDS`) or a world YAML and its map.
+    """Load a shipped world by name (:data:`WORLDS`) or a world YAML and its map; a ROS
+    map_server YAML (``image:``, ``resolution:``, ...) gives a world with only that map.
 
     Raises:
         InputError: one line naming the world file, the entry and its line: unreadable or
@@ -565,6 +577,9 @@ def load_world(name_or_path: str | Path) -> World:
             name, a place or person in a wall or outside the map or its room.
     """
     path = world_path(name_or_path)
+    if _is_map_yaml(path):  # a bare ROS map_server YAML: a world with only its map
+        return World(path.stem, read_map(path), note="a ROS map without rooms or places",
+                     path=path)  # fmt: skip
     d = YamlDoc(path, _TOP_KEYS, what="a world")
     doc = d.data
     try:
