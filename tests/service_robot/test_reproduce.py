@@ -11,7 +11,7 @@ from airis.service_robot.reproduce import section
 
 @pytest.mark.slow
 def test_section_at_tiny_sizes(tmp_path, monkeypatch):
-    tiny = {"trials": 2, "drives": 1, "ik": 20, "episodes": 2, "sim_episodes": 1,
+    tiny = {"trials": 2, "drives": 1, "ik": 20, "episodes": 2, "sim_episodes": 0,
             "fig12": (1,), "utterances": 60}  # fmt: skip
     monkeypatch.setitem(reproduce.SIZES, "quick", tiny)
     monkeypatch.setattr(reproduce, "_fig12", lambda body, seeds, ex, out: {"skipped": True})

@@ -45,7 +45,8 @@ def load(name_or_path: str):
 
 
 def _jobs(options: Options, world) -> list:
-    """The trials' jobs: the user's start and goal (checked), or seeded random pairs."""
+    """The trials' jobs: the user's start and goal (checked), or seeded random pairs; the
+    trajectories are kept for the figure (the JSON has one only with a single trial)."""
     import dataclasses
 
     import numpy as np
@@ -60,7 +61,7 @@ def _jobs(options: Options, world) -> list:
     if options.start is None:
         return make_jobs(options.map, options.trials, options.planner, people=options.people,
                          seed=options.seed, ds=ds, sim=sim, min_distance=options.min_distance,
-                         record_trajectory=options.trials == 1)  # fmt: skip
+                         record_trajectory=True)  # fmt: skip
     goal = options.goal
     if goal is None:
         if not world.places:
@@ -77,7 +78,7 @@ def _jobs(options: Options, world) -> list:
     yaw = float(np.arctan2(goal[1] - sy, goal[0] - sx))
     return [TrialJob(map=options.map, planner=options.planner, start=(sx, sy, yaw), goal=goal,
                      people=options.people, seed=options.seed, index=i, ds=ds, route=rp,
-                     sim=sim, record_trajectory=options.trials == 1)
+                     sim=sim, record_trajectory=True)
             for i in range(options.trials)]  # fmt: skip
 
 

@@ -280,6 +280,8 @@ def _chores(body: Report, n: int, n_sim: int, ex: Executor, report: Progress) ->
     out: dict = {}
     rows = []
     for mover, count in (("grid", n), ("sim", n_sim)):
+        if count < 1:
+            continue
         res = task(TaskOptions(episodes=count, mover=mover), executor=ex,
                    progress=lambda st, d, t, mv=mover: report(f"chores ({mv})", d, t))  # fmt: skip
         d = res.to_json()
