@@ -107,7 +107,7 @@ def test_ours_options():
 @pytest.mark.parametrize("world", ["apartment", "nursing_home"])
 def test_global_convergence_ours(world):
     """Must show: global convergence within 30 s, then RMSE <= 0.08 m and <= 2 deg (10 runs;
-    measured 20/20 and 18/20 on seeds 0-19 with the drive's odometry noise twice the
+    measured 40/40 and 40/40 on seeds 0-39 with the drive's odometry noise twice the
     filter's)."""
     opts = LocalizationOptions.ours()
     res = [run_localization(LocalizationJob(world=world, options=opts, seed=s)) for s in range(10)]

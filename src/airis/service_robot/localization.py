@@ -60,15 +60,16 @@ likelihood field, Σ log p, instead of ROS's cube sum 1 + Σ p³, which is so fl
 the nursing home's look-alike rooms wrong hypotheses keep their weight for tens of
 seconds), ``recovery_average="mean"``, ``recovery_reset=False`` and
 ``recovery_injection="scan"`` (:mod:`airis.core.amcl`: Augmented MCL without ROS's
-``/ M`` and resets, each injected pose the best of 20 uniform ones by the scan). Measured
-(uniform start, 60 s at 0.4 m/s, no people): ROS defaults converged within 30 s in 19/20
-(apartment) and 11/20 (nursing home) runs of seeds 0-19, ``ours`` in 50/50 and 49/50 of
-seeds 0-49; kidnapping at 30 s recovered within 30 s in 7/20 and 2/20 vs 50/50 and 50/50;
-RMSE after convergence (pooled) 0.061 / 0.049 m and 1.8 / 1.5° vs 0.044 / 0.040 m and
-0.9 / 0.8° (worst run 0.075 / 0.090 m, 1.6 / 1.5°). Nav2's AMCL (:mod:`.amcl_peer`, same
-drives, 5000/500 particles, seeds 0-9): from the Gaussian start 0.043 / 0.042 m and
-1.5 / 1.4° (``ours`` 0.035 / 0.034 m, 0.8 / 0.7°); from its whole-map start 9/10 and 3/10
-within 30 s (``ours`` from the uniform start 10/10 and 10/10).
+``/ M`` and resets, each injected pose the best of 20 uniform ones by the scan), and
+``laser_max_beams`` 120 (ROS 60). Measured (uniform start, 60 s at 0.4 m/s, no people, the
+drive's odometry noise twice the filter's): ``ours`` converged within 30 s in 40/40
+(apartment) and 40/40 (nursing home) runs of seeds 0-39, pooled RMSE 0.045 / 0.044 m and
+1.0 / 1.0°; kidnapping at 30 s recovered in 20/20 and 20/20 (seeds 0-19); ROS's algorithm
+(``LocalizationOptions()``) 15/20 and 14/20 within 30 s, 0.078 / 0.067 m, 2.6 / 2.1°,
+kidnapping 2/20 and 2/20. (With 60 beams ``ours`` had 20/20 and 18/20.) Nav2's AMCL
+(:mod:`.amcl_peer`, same drives before the noise scale, 5000/500 particles, seeds 0-9):
+from the Gaussian start 0.043 / 0.042 m and 1.5 / 1.4° (``ours`` 0.035 / 0.034 m,
+0.8 / 0.7°); from its whole-map start 9/10 and 3/10 within 30 s (``ours`` 10/10, 10/10).
 **Caveat**: with two walking people (unknown to the map) ``ours`` loses a converged track
 for seconds at a time (RMSE 1-2 m over seeds 0-9): a person's occlusion costs a few nats
 per beam under the product model, w_fast falls, injection erodes the cloud. Neither a cap
@@ -139,6 +140,7 @@ OURS = {
     "recovery_reset": False,
     "recovery_injection": "scan",
     "injection_candidates": 20,
+    "laser_max_beams": 120,
 }
 
 
