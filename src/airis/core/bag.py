@@ -33,12 +33,13 @@ No paper equation is implemented here (issue 11, item 6: user data via rosbags).
 from __future__ import annotations
 
 import contextlib
+import functools
 import logging
 import math
 import os
 import shutil
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, NamedTuple
@@ -270,10 +271,6 @@ def write_bag(
         a failure leaves nothing at ``path`` (the bag is built next to it and renamed).
     """
     _require_rosbags()
-    from rosbags.rosbag1 import Writer as Writer1
-    from rosbags.rosbag2 import StoragePlugin
-    from rosbags.rosbag2 import Writer as Writer2
-
     path = Path(path)
     ros1 = storage == "ros1"
     if storage not in {"mcap", "sqlite3", "ros1"}:
@@ -305,27 +302,39 @@ def write_bag(
                 (_ns(tk), len(queue), topic, GNSS_MSGTYPE, (msgs.fix, tk, lla[k], var[k], frame_id))
             )
     queue.sort(key=lambda item: (item[0], item[1]))
+    _write_messages(path, storage, msgs,
+                    [(ns, topic, msgtype, functools.partial(build, *args))
+                     for ns, _, topic, msgtype, (build, *args) in queue])  # fmt: skip
+    logger.debug("wrote %d messages to %s", len(queue), path)
+    return path
+
+
+def _write_messages(path: Path, storage: str, msgs: _Msgs,
+                    items: Sequence[tuple[int, str, str, Callable[[], Any]]]) -> None:  # fmt: skip
+    """Write ``(log time ns, topic, msgtype, build())`` in order as a bag at ``path``,
+    atomically: built next to it and renamed (a failure leaves nothing there)."""
+    from rosbags.rosbag1 import Writer as Writer1
+    from rosbags.rosbag2 import StoragePlugin
+    from rosbags.rosbag2 import Writer as Writer2
 
     path.parent.mkdir(parents=True, exist_ok=True)
     tmpdir = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
     target = tmpdir / path.name
     try:
-        if ros1:
+        if storage == "ros1":
             writer: Any = Writer1(target)
         else:
             plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
             writer = Writer2(target, version=9, storage_plugin=plugin)
         with writer:
             conns: dict[str, Any] = {}
-            for ns, _, topic, msgtype, (build, *args) in queue:
+            for ns, topic, msgtype, build in items:
                 if topic not in conns:
                     conns[topic] = writer.add_connection(topic, msgtype, typestore=msgs.store)
-                writer.write(conns[topic], ns, msgs.serialize(build(*args), msgtype))
+                writer.write(conns[topic], ns, msgs.serialize(build(), msgtype))
         _replace(target, path)
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)
-    logger.debug("wrote %d messages to %s", len(queue), path)
-    return path
 
 
 def _replace(src: Path, dst: Path) -> None:
@@ -649,10 +658,6 @@ def write_scan_bag(
         ``path``; a failure leaves nothing there.
     """
     _require_rosbags()
-    from rosbags.rosbag1 import Writer as Writer1
-    from rosbags.rosbag2 import StoragePlugin
-    from rosbags.rosbag2 import Writer as Writer2
-
     if storage not in {"mcap", "sqlite3", "ros1"}:
         raise ValueError(f"storage must be mcap, sqlite3 or ros1, got {storage!r}")
     ros1 = storage == "ros1"
@@ -702,24 +707,9 @@ def write_scan_bag(
     queue += [(_ns(tk), 1, k, odom_topic, ODOMETRY_MSGTYPE, od) for k, tk in enumerate(odom_t)]
     queue.sort(key=lambda q: (q[0], q[1], q[2]))
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmpdir = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-    target = tmpdir / path.name
-    try:
-        if ros1:
-            writer: Any = Writer1(target)
-        else:
-            plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
-            writer = Writer2(target, version=9, storage_plugin=plugin)
-        with writer:
-            conns: dict[str, Any] = {}
-            for ns, _, k, topic, msgtype, build in queue:
-                if topic not in conns:
-                    conns[topic] = writer.add_connection(topic, msgtype, typestore=msgs.store)
-                writer.write(conns[topic], ns, msgs.serialize(build(k), msgtype))
-        _replace(target, path)
-    finally:
-        shutil.rmtree(tmpdir, ignore_errors=True)
+    _write_messages(path, storage, msgs,
+                    [(ns, topic, msgtype, functools.partial(build, k))
+                     for ns, _, k, topic, msgtype, build in queue])  # fmt: skip
     return path
 
 
